@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 VALIDATION = Path(__file__).resolve().parents[1] / "validation"
 
@@ -15,3 +16,15 @@ def read_validation_csv(name: str) -> dict[str, np.ndarray]:
     header = lines[0].split(",")
     data = np.array([[float(v) for v in ln.split(",")] for ln in lines[1:]])
     return {h: data[:, i] for i, h in enumerate(header)}
+
+
+@pytest.fixture
+def fake(monkeypatch):
+    """The run loop drives the solver's test double (FakeSimulation) instead of the real solver."""
+    from ditchsim.sph import run as run_mod
+    from tests.cli.test_run_loop import FakeSimulation
+
+    FakeSimulation.fail_at = None
+    FakeSimulation.memory_bytes = None
+    monkeypatch.setattr(run_mod, "_simulation_class", lambda: FakeSimulation)
+    return FakeSimulation

@@ -38,6 +38,7 @@ def _root(version: bool = typer.Option(False, "--version", callback=_version, is
 
 
 def _register() -> None:
+    from ditchsim.reproduce import cli as reproduce_cli
     from ditchsim.sph import cli as sph_cli
     from ditchsim.structure import cli as structure_cli
     from ditchsim.theory import cli as theory_cli
@@ -45,6 +46,7 @@ def _register() -> None:
     theory_cli.register(app)
     sph_cli.register(app)
     structure_cli.register(app)
+    reproduce_cli.register(app)
 
 
 _register()
@@ -71,7 +73,7 @@ def main(argv: list[str] | None = None) -> None:
     from pydantic import ValidationError
 
     try:
-        app(args=argv, standalone_mode=False)
+        rc = app(args=argv, standalone_mode=False)  # a command's typer.Exit(n) comes back as n
     except InputError as exc:
         print(f"ditchsim: error: {exc}", file=sys.stderr)
         raise SystemExit(2) from None
@@ -92,6 +94,8 @@ def main(argv: list[str] | None = None) -> None:
             print(f"ditchsim: error: {exc.format_message()}", file=sys.stderr)
             raise SystemExit(2) from None
         raise
+    if isinstance(rc, int) and rc != 0:
+        raise SystemExit(rc)
 
 
 if __name__ == "__main__":

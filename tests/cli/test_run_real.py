@@ -16,7 +16,7 @@ import time
 import numpy as np
 import pytest
 
-from ditchsim.cases import load_case
+from ditchsim.cases import list_cases, load_case
 from ditchsim.io.csv import FORCE_COLUMNS, read_csv
 from ditchsim.io.vtu import read_pvd, read_vtu
 
@@ -95,19 +95,23 @@ def test_memory_refusal_on_real_estimate(tmp_path):
     assert not (tmp_path / "big").exists()
 
 
-@pytest.mark.parametrize("name,sets", [
-    ("hydrostatic", ["numerics.dx=0.05", "run.until_time=0.01"]),
-    ("dambreak", ["numerics.dx=0.1", "run.until_time=0.01"]),
-    ("wedge30", ["numerics.dx=0.025", "run.until_depth=0.01"]),
-    ("plate30", ["numerics.dx=0.025", "run.until_depth=0.01"]),
-    ("plate30_inclined", ["numerics.dx=0.025", "run.until_depth=0.01"]),
-])
-def test_every_bundled_case_runs_coarse(tmp_path, name, sets):
-    from ditchsim.cases import list_cases
+_COARSE = {"hydrostatic": ["numerics.dx=0.05", "run.until_time=0.01"],
+           "dambreak": ["numerics.dx=0.1", "run.until_time=0.01"]}
+
+
+def _coarse(name: str) -> list[str]:
+    """A spacing coarse enough to be quick and fine enough for the body (a plate needs dx <= thickness)."""
+    if name in _COARSE:
+        return _COARSE[name]
+    dx = 0.01 if load_case(name).body.shape == "plate" else 0.025
+    return [f"numerics.dx={dx}", "run.until_depth=0.005"]
+
+
+@pytest.mark.parametrize("name", list_cases())
+def test_every_bundled_case_runs_coarse(tmp_path, name):
     from ditchsim.sph.run import run_case
 
-    assert name in list_cases()
-    case = load_case(name, [*sets, "run.snapshots=2"])
+    case = load_case(name, [*_coarse(name), "run.snapshots=2"])
     s = run_case(case, tmp_path / name, progress=False)
     assert s.status == "completed" and s.steps > 0 and s.particles > 0
     if case.body.shape == "none":

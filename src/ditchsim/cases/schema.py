@@ -255,6 +255,11 @@ class Case(_Section):
                 and self.water.column_width > self.tank.width:
             raise ValueError(f"water.column_width = {self.water.column_width} m exceeds "
                              f"tank.width = {self.tank.width} m")
+        if self.body.shape == "plate" and self.body.thickness < self.numerics.dx * (1.0 - 1e-9):
+            raise ValueError(f"numerics.dx = {self.numerics.dx} m is coarser than body.thickness = "
+                             f"{self.body.thickness} m: the plate would get no full row of particles and the "
+                             f"water would pass through it (allowed: dx <= {self.body.thickness} m, or a "
+                             f"thicker plate)")
         if self.numerics.dx > 0.25 * self.water.depth:
             raise ValueError(f"numerics.dx = {self.numerics.dx} m is too coarse: at least 4 particles are "
                              f"needed across water.depth = {self.water.depth} m "

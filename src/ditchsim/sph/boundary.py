@@ -32,7 +32,7 @@ def extrapolate_wall_pressure(x, y, rho, p, kind, cell, cell_start, ncx, ncy, h,
     wc = w_const(h, kid)
     for i in prange(x.shape[0]):
         ki = kind[i]
-        if ki == 0:
+        if ki == 0 or ki >= 3:  # fluid, excluded spray
             continue
         gx = 0.0
         gy = -g

@@ -85,7 +85,7 @@ def momentum_rate(x, y, vx, vy, rho, p, kind, cell, cell_start, ncx, ncy, h, kid
     eta2 = 0.01 * h * h
     for i in prange(x.shape[0]):
         ki = kind[i]
-        if ki == 1:
+        if ki == 1 or ki >= 3:  # tank wall, excluded spray
             ax[i] = 0.0
             ay[i] = 0.0
             mu_max[i] = 0.0

@@ -45,6 +45,37 @@ def drift_density(rho, drho, kind, dt, rho_min):
             rho[i] = r if r > rho_min else rho_min
 
 
+@njit(cache=True, fastmath=False)
+def exclude_spray(rho, kind, x, y, vx, vy, rho_lo, x_lo, x_hi, y_top, park_x, park_y):
+    """Take spray out of the simulation; return (how many fell below ``rho_lo``, how many left the tank).
+
+    A fluid particle with rho < ``rho_lo`` is spray that has torn off the sheet (DualSPHysics excludes
+    particles out of its density range in the same way): it becomes kind 3. One beyond the side walls
+    (x < ``x_lo`` or x > ``x_hi``) above their top ``y_top`` has flown over them and left the tank: kind 4.
+    Both are put at rest at the parking point, far outside the domain, so that no particle ever has them
+    within its kernel support and every neighbour pass ignores them through the distance test alone.
+    Serial: the counts are exact reductions.
+    """
+    n_rho = 0
+    n_left = 0
+    for i in range(rho.shape[0]):
+        if kind[i] != 0:
+            continue
+        if rho[i] < rho_lo:
+            kind[i] = 3
+            n_rho += 1
+        elif (x[i] < x_lo or x[i] > x_hi) and y[i] > y_top:
+            kind[i] = 4
+            n_left += 1
+        else:
+            continue
+        x[i] = park_x
+        y[i] = park_y
+        vx[i] = 0.0
+        vy[i] = 0.0
+    return n_rho, n_left
+
+
 @njit(cache=True, fastmath=False, parallel=True)
 def drift(x, y, vx, vy, kind, dt, body_dx, body_dy, body_vx, body_vy):
     """Fluid: r += dt v. Body particles (kind 2): r += body displacement, v = body velocity."""

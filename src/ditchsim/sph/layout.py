@@ -123,7 +123,10 @@ def plan_layout(case) -> Layout:
             final_depth = float(case.run.until_depth)
         bx0, by0, bx1, by1 = poly.bbox()
         margin = max(0.5 * (bx1 - bx0), 2.0 * final_depth, 20.0 * dx)
-        lo, hi = bx0 - margin, bx1 + sx + margin
+        # a body that travels forward pushes water and its spray jet ahead: one more body length of water
+        # there keeps the end wall from confining the flow under the body (the pile-up raised the force)
+        ahead = margin + ((bx1 - bx0) if sx > 0.0 else 0.0)
+        lo, hi = bx0 - margin, bx1 + sx + ahead
         if final_depth >= depth - 4 * dx:
             raise InputError(f"run.until_depth = {final_depth:g} m leaves no water under the body: "
                              f"water.depth = {depth:g} m must exceed it by at least 4 dx")

@@ -70,6 +70,8 @@ class RunSummary:
     diagnostic: str | None = None
     last_checkpoint: str | None = None
     probe_points: list[list[float]] = field(default_factory=list)
+    excluded_particles: int = 0  # spray particles taken out below the density bound (Simulation.step)
+    left_tank_particles: int = 0  # spray particles that flew over the side walls and left the tank
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict (NaN becomes None)."""
@@ -267,7 +269,9 @@ class _Loop:
             memory_estimate_bytes=_info_int(self.info, "memory_estimate_bytes"), resumes=self.resumes,
             case_hash=self.hash,
             diagnostic=diagnostic, last_checkpoint=str(self.last_ckpt) if self.last_ckpt else None,
-            probe_points=[[float(x), float(y)] for x, y in pts])
+            probe_points=[[float(x), float(y)] for x, y in pts],
+            excluded_particles=int(getattr(self.sim, "n_excluded", 0)),
+            left_tank_particles=int(getattr(self.sim, "n_left", 0)))
 
     def close(self) -> None:
         for t in (self.forces, self.probes):
@@ -436,4 +440,9 @@ def run_case(case: Case, out_dir: str | os.PathLike[str] | None = None,
     reached = f", depth {summary.depth:.4f} m" if math.isfinite(summary.depth) else ""
     console.print(f"{summary.status}: {summary.steps:,} steps to t = {summary.t:.4e} s{reached} in "
                   f"{summary.wall_time_s:.1f} s ({summary.particle_updates_per_s:.3g} particle-updates/s)")
+    n_f = max(summary.n_fluid, 1)
+    if summary.excluded_particles or summary.left_tank_particles:
+        console.print(f"spray out of the simulation: {summary.excluded_particles} particles below the density "
+                      f"bound ({summary.excluded_particles / n_f:.3%} of the water), "
+                      f"{summary.left_tank_particles} over the side walls ({summary.left_tank_particles / n_f:.3%})")
     return summary

@@ -24,7 +24,12 @@ from ditchsim.sph.layout import BYTES_PER_PARTICLE, Layout, all_particles, count
 from ditchsim.sph.sound_speed import SoundSpeedChoice, choose_sound_speed, contact_line_speed
 
 FLUID, WALL, BODY = 0, 1, 2
-DENSITY_BOUNDS = (0.5, 2.0)  # x rho0: fluid density outside this is a blow-up
+# spray taken out of the simulation (integrator.exclude_spray): below the density bound, or over the walls
+EXCLUDED_DENSITY, LEFT_TANK = 3, 4
+# x rho0: a fluid particle above the upper bound is a blow-up; one below the lower bound is spray torn off
+# the sheet and is excluded, unless more than MAX_EXCLUDED_FRACTION of the water goes that way
+DENSITY_BOUNDS = (0.5, 2.0)
+MAX_EXCLUDED_FRACTION = 0.005
 _STATE_F8 = ("x", "y", "vx", "vy", "rho", "ax", "ay", "drho")
 
 
@@ -128,6 +133,10 @@ class Simulation:
         self._rho_min = 0.0 if scheme.p_floor is None else float(eos.density_array(scheme.p_floor, scheme.rho0,
                                                                                    scheme.c0))
         d = layout.domain
+        # excluded particles rest here: far outside the domain, beyond every kernel support
+        self._park = (d[0] - 1.0e3 * max(d[2] - d[0], d[3] - d[1]), d[1])
+        self.n_excluded = 0  # fluid particles taken out below the density bound
+        self.n_left = 0  # fluid particles that flew over the side walls
         self.grid = neighbours.CellGrid.covering(d[0], d[1], d[2], d[3], scheme.h)  # reach-2 cells
         self.cells = neighbours.CellList(self.grid, n)
         self.n_fluid, self.n_wall, self.n_body = nf, nw, nb
@@ -279,6 +288,12 @@ class Simulation:
             self._apply_shifting(dt)
         self._continuity()
         integrator.drift_density(self.rho, self.drho, self.kind, dt, self._rho_min)
+        lay = self.layout
+        n_rho, n_left = integrator.exclude_spray(self.rho, self.kind, self.x, self.y, self.vx, self.vy,
+                                                 DENSITY_BOUNDS[0] * self.scheme.rho0, lay.tank_x0, lay.tank_x1,
+                                                 lay.top, *self._park)
+        self.n_excluded += n_rho
+        self.n_left += n_left
         self._momentum()
         integrator.kick(self.vx, self.vy, self.ax, self.ay, self.kind, half)
         if m is not None and not isinstance(m, FreeDrop):
@@ -325,6 +340,7 @@ class Simulation:
     def snapshot_fields(self) -> dict[str, np.ndarray]:
         """Particle fields in particle-id order, for VTU output."""
         o = np.argsort(self.pid, kind="stable")
+        o = o[self.kind[o] < EXCLUDED_DENSITY]  # excluded spray is out of the simulation and the pictures
         return {"position": np.column_stack([self.x[o], self.y[o]]),
                 "velocity": np.column_stack([self.vx[o], self.vy[o]]),
                 "pressure": self.p[o].copy(), "density": self.rho[o].copy(),
@@ -349,6 +365,10 @@ class Simulation:
                                       f"{int(np.count_nonzero(bad))} particles affected")
         lo, hi = DENSITY_BOUNDS
         r0 = self.scheme.rho0
+        limit = max(10, int(MAX_EXCLUDED_FRACTION * self.n_fluid))
+        if self.n_excluded > limit:
+            raise SimulationError(f"{where}: {self.n_excluded} fluid particles fell below {lo * r0:g} kg/m^3 and "
+                                  f"were excluded, more than {limit} ({MAX_EXCLUDED_FRACTION:.1%} of the water)")
         bad = f & ((self.rho < lo * r0) | (self.rho > hi * r0))
         if np.any(bad):
             i = int(np.flatnonzero(bad)[0])
@@ -386,6 +406,8 @@ class Simulation:
         for k in _STATE_F8:
             getattr(sim, k)[:] = arrays[k]
         sim.kind[:] = arrays["kind"]
+        sim.n_excluded = int(np.count_nonzero(sim.kind == EXCLUDED_DENSITY))
+        sim.n_left = int(np.count_nonzero(sim.kind == LEFT_TANK))
         sim.pid[:] = arrays["pid"]
         t, step, dt_next, dt_min, dt_max = (float(v) for v in arrays["scalars"])
         sim.t, sim.step_count, sim.dt_next, sim.dt_min, sim.dt_max = t, int(step), dt_next, dt_min, dt_max

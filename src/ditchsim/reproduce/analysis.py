@@ -1,0 +1,190 @@
+"""The numbers of the reproduction: where a force is linear in depth, C_alpha fitted there with its
+uncertainty, how far a simulated curve lies from a theory, the added mass seen in the water, and how well
+force curves collapse by the normal speed (the paper, Sections IV-VI).
+
+Pure NumPy on arrays, no files: :mod:`ditchsim.reproduce.studies` feeds it what the runs wrote.
+
+Conventions: depth y [m] of the lowest body point below the calm surface, vertical force F [N/m] per metre
+of span (positive up), plate angle alpha [rad], speeds [m/s].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["LinearFit", "added_mass_from_momentum", "c_alpha_from_slope", "circle_shares", "fit_log_law",
+           "fit_through_origin", "linear_window", "relative_difference", "richardson", "slope_unit"]
+
+#: the window ends before Wagner's spray root reaches this fraction of the plate
+EDGE_MARGIN = 0.8
+#: the window starts where Wagner's wetted length spans this many particle spacings ...
+MIN_WETTED_DX = 10.0
+#: ... and never before this fraction of the window's end
+MIN_START_FRACTION = 0.25
+
+
+def linear_window(alpha: float, length: float, y_end: float, dx: float) -> tuple[float, float]:
+    """Depth range (y_lo, y_hi) [m] over which a plate's force is linear in depth, and resolved.
+
+    Eq. 9 (and Eq. 14) is linear in depth while the water wets only the plate: Wagner's wetted length
+    (pi/2) y / sin(alpha) must stay below the chord ``length``, i.e. y < (2/pi) L sin(alpha); the window
+    ends at ``EDGE_MARGIN`` of that, or at the depth the run reached. It starts once the wetted length spans
+    ``MIN_WETTED_DX`` particle spacings (below that SPH does not resolve the wetted face) and not before
+    ``MIN_START_FRACTION`` of its end. The same rule serves every angle, speed and resolution.
+    """
+    if not (0.0 < alpha < 0.5 * math.pi) or length <= 0.0 or dx <= 0.0:
+        raise ValueError(f"linear_window: alpha = {alpha}, length = {length}, dx = {dx} out of range")
+    s = math.sin(alpha)
+    y_edge = (2.0 / math.pi) * length * s
+    y_hi = min(float(y_end), EDGE_MARGIN * y_edge)
+    y_lo = max(MIN_START_FRACTION * y_hi, (2.0 / math.pi) * MIN_WETTED_DX * dx * s)
+    return y_lo, y_hi
+
+
+@dataclass(frozen=True)
+class LinearFit:
+    """Least-squares F = k y through the origin over a depth window.
+
+    ``slope`` [N/m per m]; ``stderr``: its standard error with the residuals' lag-1 autocorrelation taken
+    into account (rows of forces.csv are 10 steps apart and their noise is correlated); ``window_spread``:
+    half the difference between the slopes fitted on the two halves of the window (how linear the curve
+    is); ``n`` rows in the window; ``rms_rel``: RMS residual over the mean fitted force.
+    """
+
+    slope: float
+    stderr: float
+    window_spread: float
+    y_lo: float
+    y_hi: float
+    n: int
+    rms_rel: float
+
+    @property
+    def uncertainty(self) -> float:
+        """Combined 1-sigma uncertainty of the slope at this resolution: sqrt(stderr^2 + spread^2)."""
+        return math.hypot(self.stderr, self.window_spread)
+
+
+def _slope(y: np.ndarray, f: np.ndarray) -> float:
+    den = float(np.dot(y, y))
+    return float(np.dot(y, f)) / den if den > 0.0 else math.nan
+
+
+def fit_through_origin(depth, force, y_lo: float, y_hi: float) -> LinearFit:
+    """Fit F = k y over y_lo <= y <= y_hi (see :class:`LinearFit`). Needs at least 4 rows in the window."""
+    y = np.asarray(depth, dtype=float)
+    f = np.asarray(force, dtype=float)
+    sel = (y >= y_lo) & (y <= y_hi) & np.isfinite(f)
+    y, f = y[sel], f[sel]
+    n = int(y.size)
+    if n < 4:
+        raise ValueError(f"only {n} rows between depths {y_lo:.4g} and {y_hi:.4g} m: too few to fit")
+    k = _slope(y, f)
+    e = f - k * y
+    s2 = float(np.dot(e, e)) / (n - 1)
+    r1 = 0.0
+    if n > 4 and float(np.dot(e, e)) > 0.0:
+        ec = e - e.mean()
+        den = float(np.dot(ec, ec))
+        r1 = float(np.dot(ec[1:], ec[:-1])) / den if den > 0.0 else 0.0
+    r1 = min(max(r1, 0.0), 0.99)
+    inflate = math.sqrt((1.0 + r1) / (1.0 - r1))  # n / n_eff for AR(1) noise
+    stderr = math.sqrt(s2 / float(np.dot(y, y))) * inflate
+    mid = 0.5 * (y_lo + y_hi)
+    lo, hi = y <= mid, y > mid
+    spread = 0.5 * abs(_slope(y[hi], f[hi]) - _slope(y[lo], f[lo])) if lo.sum() >= 2 and hi.sum() >= 2 else 0.0
+    mean_f = float(np.mean(np.abs(k * y)))
+    rms_rel = math.sqrt(float(np.mean(e * e))) / mean_f if mean_f > 0.0 else math.nan
+    return LinearFit(k, stderr, spread, float(y_lo), float(y_hi), n, rms_rel)
+
+
+def slope_unit(v0: float, alpha: float, rho: float = 1000.0) -> float:
+    """(pi/2)^2 rho V0^2 cot^2(alpha) [N/m per m]: the slope of Eq. 11 per unit C_alpha.
+
+    With V0 the equivalent vertical speed V_y0 + V_x0 tan(alpha) (Eqs 12-13) this is also Eq. 14's, since
+    (V_x0 + V_y0 cot alpha)^2 = V0^2 cot^2(alpha).
+    """
+    return (0.5 * math.pi) ** 2 * rho * v0 * v0 / math.tan(alpha) ** 2
+
+
+def c_alpha_from_slope(slope: float, v0: float, alpha: float, rho: float = 1000.0) -> float:
+    """C_alpha of Eq. 11 / Eq. 14 that gives the force slope ``slope`` [N/m per m]."""
+    return slope / slope_unit(v0, alpha, rho)
+
+
+def relative_difference(depth, force, theory, y_lo: float, y_hi: float) -> tuple[float, float]:
+    """(mean, least-squares) relative difference of a simulated force from a theory over [y_lo, y_hi].
+
+    mean: mean over the rows of (F - F_th) / F_th; least squares: r - 1 with r minimising sum (F - r F_th)^2.
+    Both are signed: positive when the simulation is above the theory.
+    """
+    y = np.asarray(depth, dtype=float)
+    f = np.asarray(force, dtype=float)
+    th = np.asarray(theory, dtype=float)
+    sel = (y >= y_lo) & (y <= y_hi) & np.isfinite(f) & np.isfinite(th) & (np.abs(th) > 0.0)
+    if not np.any(sel):
+        return math.nan, math.nan
+    mean = float(np.mean((f[sel] - th[sel]) / th[sel]))
+    r = float(np.dot(f[sel], th[sel]) / np.dot(th[sel], th[sel]))
+    return mean, r - 1.0
+
+
+def fit_log_law(alpha_deg, c) -> tuple[float, float]:
+    """(a, b) of C_alpha = a + b ln(alpha in degrees) by least squares (the form of the paper's Eq. 10)."""
+    x = np.log(np.asarray(alpha_deg, dtype=float))
+    y = np.asarray(c, dtype=float)
+    ok = np.isfinite(y)
+    if ok.sum() < 2:
+        return math.nan, math.nan
+    b, a = np.polyfit(x[ok], y[ok], 1)
+    return float(a), float(b)
+
+
+def richardson(h, q) -> tuple[float, float]:
+    """(extrapolated value, observed order) from three resolutions h (coarse to fine, ratio constant).
+
+    The order p = ln((q1 - q2)/(q2 - q3)) / ln(r); NaN for both when the differences change sign
+    (oscillating convergence: no order can be claimed).
+    """
+    h = np.asarray(h, dtype=float)
+    q = np.asarray(q, dtype=float)
+    if h.size != 3 or not np.all(np.isfinite(q)):
+        return math.nan, math.nan
+    r = h[0] / h[1]
+    d1, d2 = q[0] - q[1], q[1] - q[2]
+    if d1 == 0.0 or d2 == 0.0 or d1 * d2 < 0.0 or abs(r - h[1] / h[2]) > 1e-6 * r:
+        return math.nan, math.nan
+    p = math.log(d1 / d2) / math.log(r)
+    return float(q[2] - d2 / (r ** p - 1.0)), float(p)
+
+
+def added_mass_from_momentum(fluid_momentum_y: float, v: float) -> float:
+    """Added mass per span [kg/m] from the water's downward momentum: m_a = -P_y / V (gravity off).
+
+    The body at constant speed gives the water all the momentum it has, the impulse of the force, and the
+    momentum theory of Eqs 1-3 writes that impulse as m_a V.
+    """
+    return -float(fluid_momentum_y) / float(v)
+
+
+def circle_shares(x, y, vy, centre_x: float, radii, v: float) -> list[tuple[float, float]]:
+    """For semicircles below the calm surface (centre (centre_x, 0), each radius): (share of the water's
+    downward momentum inside, mean vy / V of the water inside).
+
+    ``x``, ``y``, ``vy``: fluid particles (equal masses). Downward momentum counts particles with vy < 0.
+    """
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    vy = np.asarray(vy, dtype=float)
+    down = np.clip(-vy, 0.0, None)
+    total = float(down.sum())
+    out = []
+    for r in radii:
+        inside = ((x - centre_x) ** 2 + y ** 2 <= r * r) & (y <= 0.0)
+        share = float(down[inside].sum()) / total if total > 0.0 else math.nan
+        mean = float(np.mean(vy[inside])) / v if np.any(inside) else math.nan
+        out.append((share, mean))
+    return out

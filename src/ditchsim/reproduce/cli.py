@@ -1,0 +1,49 @@
+"""``ditchsim reproduce [--quick | --full] [--out DIR] [--only STUDY ...]``: the paper's 2D studies with our
+SPH, written up in DIR/report.md. Finished runs in DIR/runs are reused; a failed run is reported, the rest
+go on, and the command then exits with code 1."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from ditchsim.errors import InputError
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``reproduce`` to the top-level app."""
+
+    @app.command("reproduce")
+    def reproduce_cmd(
+        quick: Annotated[bool, typer.Option("--quick", help="Coarse resolution (dx 0.01 m): about 15 minutes "
+                                                            "on 2 cores. The default.")] = False,
+        full: Annotated[bool, typer.Option("--full", help="Converged resolution (dx 0.005 m) and the "
+                                                          "resolution ladder 0.01 / 0.005 / 0.0025 m: hours.")] = False,
+        out: Annotated[Path | None, typer.Option(
+            "--out", help="Output directory (default: reproduction-quick or reproduction-full).",
+            show_default=False)] = None,
+        only: Annotated[list[str] | None, typer.Option(
+            "--only", help="Only these studies (repeatable or comma-separated): added_mass, vertical, calpha, "
+                           "inclined, equivalence, guided, resolution.", show_default=False)] = None,
+        dx: Annotated[float | None, typer.Option(
+            "--dx", help="Particle spacing of every run instead of the mode's [m] (at most the plates' 0.01 "
+                         "m thickness); the resolution ladder becomes dx, dx / 2.", show_default=False)] = None,
+        retry_failed: Annotated[bool, typer.Option("--retry-failed",
+                                                   help="Run again the runs that failed before.")] = False,
+        no_progress: Annotated[bool, typer.Option("--no-progress", help="No progress bars.")] = False,
+    ) -> None:
+        """Reproduce the paper's 2D studies (Figs 5-13, Tables 1-2) and write a report with figures and CSV."""
+        from ditchsim.reproduce import reproduce
+
+        if quick and full:
+            raise InputError("--quick and --full exclude each other: give one (default --quick)")
+        mode = "full" if full else "quick"
+        res = reproduce(out or Path(f"reproduction-{mode}"), mode, only, dx, progress=not no_progress,
+                        retry_failed=retry_failed)
+        typer.echo(f"report: {res.report}")
+        if res.failed_runs:
+            typer.echo(f"{len(res.failed_runs)} runs failed (listed in the report): "
+                       f"{', '.join(o.spec.dirname for o in res.failed_runs)}", err=True)
+            raise typer.Exit(1)

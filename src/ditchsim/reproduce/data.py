@@ -1,0 +1,92 @@
+"""What a finished run of the reproduction holds, read back from its run directory (never re-simulated)."""
+
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+
+from ditchsim.cases import Case, validate_case
+from ditchsim.io.csv import read_csv
+from ditchsim.io.rundir import RunDir
+from ditchsim.io.vtu import read_pvd
+from ditchsim.reproduce.figures import Snapshot
+from ditchsim.reproduce.plan import RunSpec
+
+__all__ = ["RunData"]
+
+
+@dataclass
+class RunData:
+    """A completed run: its case, forces and summary, and its snapshots on demand."""
+
+    spec: RunSpec
+    path: Path
+
+    @cached_property
+    def case(self) -> Case:
+        rd = RunDir(self.path)
+        return validate_case(tomllib.loads(rd.case_file.read_text(encoding="utf-8")), source=rd.case_file.name)
+
+    @cached_property
+    def summary(self) -> dict:
+        return json.loads(RunDir(self.path).summary.read_text(encoding="utf-8"))
+
+    @cached_property
+    def _forces(self):
+        return read_csv(RunDir(self.path).forces)
+
+    @property
+    def depth(self) -> np.ndarray:
+        return np.asarray(self._forces["depth [m]"])
+
+    @property
+    def fy(self) -> np.ndarray:
+        return np.asarray(self._forces["Fy [N/m]"])
+
+    @property
+    def fx(self) -> np.ndarray:
+        return np.asarray(self._forces["Fx [N/m]"])
+
+    @property
+    def time(self) -> np.ndarray:
+        return np.asarray(self._forces["time [s]"])
+
+    @property
+    def dx(self) -> float:
+        return float(self.case.numerics.dx)
+
+    @property
+    def alpha(self) -> float:
+        """Plate angle, or wedge deadrise [rad]."""
+        b = self.case.body
+        return math.radians(b.alpha_deg if b.shape == "plate" else b.deadrise_deg)
+
+    @property
+    def face_length(self) -> float:
+        """Length [m] of the wetted face: the plate chord, or a wedge face."""
+        b = self.case.body
+        return float(b.length) if b.shape == "plate" else float(b.half_width) / math.cos(self.alpha)
+
+    @property
+    def v0(self) -> float:
+        """Equivalent vertical speed V0 = V_y0 + V_x0 tan(alpha) [m/s] (Eqs 12-13)."""
+        m = self.case.motion
+        return float(m.vy) + float(m.vx) * math.tan(self.alpha)
+
+    def snapshots(self) -> list[tuple[float, Path]]:
+        pvd = RunDir(self.path).pvd
+        return read_pvd(pvd) if pvd.is_file() else []
+
+    def snapshot(self, index: int = -1) -> Snapshot | None:
+        """Snapshot ``index`` (default the last), or None when the run wrote none."""
+        snaps = self.snapshots()
+        if not snaps:
+            return None
+        t, p = snaps[index]
+        return Snapshot.read(p, t)

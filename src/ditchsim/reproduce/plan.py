@@ -1,0 +1,146 @@
+"""What ``ditchsim reproduce`` runs: the studies of the paper's Sections IV-VI, the bundled cases each one
+needs, and the resolutions of ``--quick`` and ``--full``.
+
+Every run is an ordinary bundled case (``ditchsim cases``), at most with a few overrides of its physical
+parameters (angle, speeds) and the particle spacing of the mode; its ``command`` reruns it alone. No
+numerical parameter is ever overridden per case: kernel, h/dx, CFL, viscosity, diffusion and the c0 rule
+come from the bundled files, which share one ``[numerics]`` table (a test keeps them equal).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ["MODES", "STUDIES", "Mode", "RunSpec", "Study", "TABLE2", "runs_for", "study_names"]
+
+
+@dataclass(frozen=True)
+class Mode:
+    """Resolutions and angle sets of one reproduction mode."""
+
+    name: str
+    dx: float  # m, particle spacing of every study run
+    ladder: tuple[float, ...]  # m, spacings of the resolution study (coarse to fine, ratio 2)
+    angles: tuple[float, ...]  # deg, plate angles of the C_alpha study
+
+
+MODES = {
+    # the plates are 0.01 m thick: no spacing may be coarser (a plate needs a full row of particles)
+    "quick": Mode("quick", 0.01, (0.01, 0.005), (10.0, 15.0, 20.0, 30.0, 45.0, 60.0)),
+    "full": Mode("full", 0.005, (0.01, 0.005, 0.0025),
+                 (10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 50.0, 60.0)),
+}
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One simulation: a bundled case, physical overrides, and the particle spacing."""
+
+    key: str  # what the run is, e.g. plate_a20 (unique per physical set-up)
+    case: str  # bundled case name
+    overrides: tuple[str, ...] = ()
+    dx: float = 0.01
+
+    @property
+    def dirname(self) -> str:
+        return f"{self.key}_dx{self.dx:g}"
+
+    @property
+    def all_overrides(self) -> tuple[str, ...]:
+        return (*self.overrides, f"numerics.dx={self.dx:g}")
+
+    @property
+    def command(self) -> str:
+        """The ``ditchsim run`` line that makes this run alone."""
+        sets = " ".join(f"--set {o}" for o in self.all_overrides)
+        return f"ditchsim run {self.case} {sets}"
+
+
+#: the paper's Table 2: (V_x0, V_y0) [m/s], the paper's V_n and V_0 [m/s], and the bundled case
+TABLE2 = (
+    (55.0, 10.0, 36.16, 41.76, "plate30_uncontrolled", ()),
+    (55.0, 20.0, 44.82, 51.75, "plate30_inclined", ()),
+    (50.0, 30.0, 50.98, 58.87, "plate30_inclined", ("motion.vx=50.0", "motion.vy=30.0")),
+    (68.42, 2.54, 36.41, 42.04, "plate30_guided", ()),
+    (68.42, 5.08, 38.61, 44.58, "plate30_guided", ("motion.vy=5.08",)),
+    (70.0, 20.0, 52.32, 60.41, "plate30_inclined", ("motion.vx=70.0",)),
+)
+
+_BUNDLED_PLATES = {15.0: "plate15", 30.0: "plate30", 45.0: "plate45"}
+
+
+def plate_spec(alpha: float, dx: float) -> RunSpec:
+    """Vertical 10 m/s entry of a plate at ``alpha`` degrees (bundled where the paper has the angle)."""
+    if alpha in _BUNDLED_PLATES:
+        return RunSpec(f"plate_a{alpha:g}", _BUNDLED_PLATES[alpha], (), dx)
+    return RunSpec(f"plate_a{alpha:g}", "plate30", (f"body.alpha_deg={alpha:g}",), dx)
+
+
+#: half width [m] of the wedges other than the bundled 30 deg one (0.3 m): tall enough for the 0.1 m run,
+#: and wide enough that Wagner's spray root stays on the faces over the linear window
+_WEDGE_HALF_WIDTH = {15.0: 0.5, 45.0: 0.3}
+
+
+def wedge_spec(deadrise: float, dx: float) -> RunSpec:
+    """Vertical 10 m/s entry of a wedge of ``deadrise`` degrees."""
+    over = () if deadrise == 30.0 else (f"body.deadrise_deg={deadrise:g}",
+                                        f"body.half_width={_WEDGE_HALF_WIDTH.get(deadrise, 0.3):g}")
+    return RunSpec(f"wedge_a{deadrise:g}", "wedge30", over, dx)
+
+
+def table2_spec(row: int, dx: float) -> RunSpec:
+    vx, vy, _, _, case, over = TABLE2[row]
+    return RunSpec(f"plate30_vx{vx:g}_vy{vy:g}", case, over, dx)
+
+
+def equivalent_spec(dx: float) -> RunSpec:
+    return RunSpec("plate30_vx0_vy41.76", "plate30_equivalent", (), dx)
+
+
+@dataclass(frozen=True)
+class Study:
+    """One study: its name for ``--only``, title, the paper's figures or tables."""
+
+    name: str
+    title: str
+    paper: str
+
+
+STUDIES = (
+    Study("added_mass", "Added mass made visible", "Fig. 5"),
+    Study("vertical", "Wedge and plate at vertical impact", "Figs 6-10, Eqs 8-9"),
+    Study("calpha", "C_alpha from our SPH", "Table 1, Eq. 10"),
+    Study("inclined", "Inclined impact at 55 m/s forward, 20 m/s down", "Fig. 11, Eq. 14"),
+    Study("equivalence", "Equivalence of inclined and vertical impact", "Fig. 13, Table 2"),
+    Study("guided", "Guided ditching at 68.42 m/s forward, 2.54 m/s down", "Fig. 12"),
+    Study("resolution", "Resolution study", "supports the numbers above"),
+)
+
+
+def study_names() -> list[str]:
+    return [s.name for s in STUDIES]
+
+
+def runs_for(study: str, mode: Mode) -> list[RunSpec]:
+    """The runs ``study`` needs in ``mode`` (a run shared by studies appears in each; run once)."""
+    dx = mode.dx
+    if study == "added_mass":
+        return [wedge_spec(30.0, dx)]
+    if study == "vertical":
+        return [wedge_spec(30.0, dx), wedge_spec(15.0, dx), wedge_spec(45.0, dx),
+                *(plate_spec(a, dx) for a in (15.0, 30.0, 45.0))]
+    if study == "calpha":
+        return [plate_spec(a, dx) for a in mode.angles]
+    if study == "inclined":
+        return [table2_spec(1, dx), plate_spec(30.0, dx)]
+    if study == "equivalence":
+        return [*(table2_spec(i, dx) for i in range(len(TABLE2))), equivalent_spec(dx)]
+    if study == "guided":
+        return [table2_spec(3, dx)]
+    if study == "resolution":
+        out = []
+        for h in mode.ladder:
+            out += [plate_spec(15.0, h), plate_spec(30.0, h), plate_spec(45.0, h), wedge_spec(30.0, h),
+                    table2_spec(0, h)]
+        return out
+    raise KeyError(study)

@@ -1,0 +1,92 @@
+"""The reproduction's numbers (ditchsim.reproduce.analysis) against analytical references."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ditchsim.reproduce import analysis as an
+from ditchsim.theory.plate import c_alpha_fit, force_inclined
+
+
+@pytest.mark.parametrize("alpha_deg", [10.0, 15.0, 30.0, 45.0, 60.0])
+def test_linear_window_keeps_wagner_wetted_length_on_the_plate_and_resolved(alpha_deg):
+    a, length, dx = math.radians(alpha_deg), 0.6, 0.005
+    y_lo, y_hi = an.linear_window(a, length, 0.1, dx)
+    wetted = lambda y: 0.5 * math.pi * y / math.sin(a)  # noqa: E731  Wagner's wetted length along the plate
+    assert wetted(y_hi) <= an.EDGE_MARGIN * length * (1 + 1e-12)
+    assert y_hi <= 0.1
+    assert wetted(y_lo) >= an.MIN_WETTED_DX * dx * (1 - 1e-12)
+    assert y_lo >= an.MIN_START_FRACTION * y_hi * (1 - 1e-12)
+    if alpha_deg == 10.0:  # the chord, not the run, ends the window at small angles
+        assert wetted(y_hi) == pytest.approx(an.EDGE_MARGIN * length)
+
+
+def test_fit_recovers_an_exact_line_and_c_alpha_of_eq14():
+    alpha, vx, vy = math.radians(30.0), 55.0, 20.0
+    y = np.linspace(0.0, 0.1, 200)
+    f = force_inclined(y, vx, vy, alpha, c_alpha=0.6)  # Eq. 14 with C_alpha = 0.6
+    fit = an.fit_through_origin(y, f, 0.02, 0.1)
+    v0 = vy + vx * math.tan(alpha)  # Eq. 12-13: the equivalent vertical speed
+    assert an.c_alpha_from_slope(fit.slope, v0, alpha) == pytest.approx(0.6, rel=1e-12)
+    assert fit.stderr == pytest.approx(0.0, abs=1e-6 * fit.slope)
+    assert fit.window_spread == pytest.approx(0.0, abs=1e-9 * fit.slope)
+
+
+def test_fit_stderr_covers_the_true_slope_under_correlated_noise():
+    """For AR(1) noise (lag correlation 0.7, as between rows of forces.csv) the corrected standard error
+    covers the true slope in about 68 % of the realisations; the uncorrected one would in far fewer."""
+    rng = np.random.default_rng(7)
+    y = np.linspace(0.02, 0.1, 400)
+    hits = 0
+    trials = 300
+    for _ in range(trials):
+        e = np.empty_like(y)
+        e[0] = rng.normal()
+        for i in range(1, y.size):
+            e[i] = 0.7 * e[i - 1] + math.sqrt(1 - 0.49) * rng.normal()
+        fit = an.fit_through_origin(y, 5e5 * y + 2e3 * e, 0.02, 0.1)
+        hits += abs(fit.slope - 5e5) <= fit.stderr
+    assert 0.55 < hits / trials < 0.85
+
+
+def test_fit_refuses_an_empty_window():
+    with pytest.raises(ValueError, match="too few"):
+        an.fit_through_origin([0.01, 0.02], [1.0, 2.0], 0.05, 0.1)
+
+
+def test_relative_difference_signs_and_values():
+    y = np.linspace(0.0, 0.1, 11)
+    th = 2.0 * y
+    mean, lsq = an.relative_difference(y, 1.1 * th, th, 0.02, 0.1)
+    assert mean == pytest.approx(0.1) and lsq == pytest.approx(0.1)
+
+
+def test_log_law_fit_recovers_eq10():
+    alpha = np.array([10.0, 15.0, 30.0, 45.0, 60.0])
+    a, b = an.fit_log_law(alpha, c_alpha_fit(alpha))
+    assert (a, b) == (pytest.approx(1.3561), pytest.approx(-0.206))
+
+
+def test_richardson_on_a_second_order_sequence_and_refusal_when_oscillating():
+    h = np.array([0.02, 0.01, 0.005])
+    ext, p = an.richardson(h, 0.65 + 40.0 * h ** 2)
+    assert ext == pytest.approx(0.65) and p == pytest.approx(2.0)
+    assert all(math.isnan(v) for v in an.richardson(h, np.array([0.6, 0.7, 0.65])))
+
+
+def test_added_mass_and_circle_shares_of_a_uniform_field():
+    """Water moving down uniformly at V inside a half disc of radius R: m_a = rho pi R^2 / 2 and the
+    semicircle of radius R holds all of the downward momentum, one of radius R/2 a quarter."""
+    rng = np.random.default_rng(3)
+    r = 0.2 * np.sqrt(rng.uniform(size=200_000))
+    th = rng.uniform(np.pi, 2 * np.pi, size=r.size)
+    x, y = r * np.cos(th), r * np.sin(th)
+    v = 10.0
+    mass = 1000.0 * 0.5 * math.pi * 0.2 ** 2 / r.size
+    assert an.added_mass_from_momentum(-mass * v * r.size, v) == pytest.approx(1000.0 * math.pi * 0.04 / 2)
+    (s1, m1), (s2, m2) = an.circle_shares(x, y, np.full(r.size, -v), 0.0, [0.2, 0.1], v)
+    assert s1 == pytest.approx(1.0) and m1 == pytest.approx(-1.0)
+    assert s2 == pytest.approx(0.25, abs=0.01)
