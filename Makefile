@@ -6,7 +6,7 @@ export NUMBA_THREADING_LAYER ?= workqueue
 export OMP_WAIT_POLICY ?= PASSIVE
 export MPLBACKEND ?= Agg
 
-.PHONY: install demo test lint validation bench clean
+.PHONY: install demo test lint validation bench reproduce reproduce-full clean
 
 $(BIN)/ditchsim: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -26,8 +26,14 @@ test: install
 validation: install
 	$(BIN)/python -m pytest -q -m slow
 
+reproduce: install
+	$(BIN)/ditchsim reproduce --quick --out reproduction-quick
+
+reproduce-full: install
+	$(BIN)/ditchsim reproduce --full --out reproduction-full
+
 bench: install
 	for f in benchmarks/bench_*.py; do $(BIN)/python $$f || exit 1; done
 
 clean:
-	rm -rf $(VENV) runs .pytest_cache
+	rm -rf $(VENV) runs reproduction-quick reproduction-full .pytest_cache

@@ -63,7 +63,7 @@ def test_cli_exit_code_1_when_a_run_failed(fake20, tmp_path, capsys):
 
 
 def test_interrupted_run_resumes_and_changed_case_reruns(fake, tmp_path):
-    spec = plate_spec(30.0, 0.01)
+    spec = plate_spec(30.0, MODES["quick"])
     from ditchsim.cases import load_case
 
     run_case(load_case(spec.case, list(spec.all_overrides)), tmp_path / spec.dirname, progress=False,
@@ -72,7 +72,7 @@ def test_interrupted_run_resumes_and_changed_case_reruns(fake, tmp_path):
     assert o.status == "resumed" and o.ok
     assert ensure_run(spec, tmp_path, progress=False).status == "reused"
     # the same directory holding another case (here: other speeds) is re-simulated, and the outcome says so
-    other = plate_spec(30.0, 0.01).__class__(spec.key, spec.case, ("motion.vy=12.0",), spec.dx)
+    other = spec.__class__(spec.key, spec.case, ("motion.vy=12.0",), spec.dx)
     o2 = ensure_run(other, tmp_path, progress=False)
     assert o2.status == "rerun" and "changed" in o2.message
 

@@ -50,5 +50,5 @@ def test_modes_and_study_names_are_checked():
 
 
 def test_plate_coarser_than_its_thickness_is_refused():
-    with pytest.raises(InputError, match=r"numerics.dx = 0.02 m is coarser than body.thickness = 0.01 m"):
-        load_case("plate30", ["numerics.dx=0.02"])
+    with pytest.raises(InputError, match=r"numerics.dx = 0.04 m is coarser than body.thickness = 0.03 m"):
+        load_case("plate30", ["numerics.dx=0.04"])

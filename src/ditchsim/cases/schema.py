@@ -160,8 +160,12 @@ class TankSection(_Section):
 
     width: Literal["auto"] | float = _field("auto", "Inner tank width", "m")
     height: Literal["auto"] | float = _field("auto", "Inner tank height (must exceed water.depth)", "m")
+    clearance: Literal["auto"] | float = _field(
+        "auto", "Water between the body's swept extent and each end wall when width = 'auto' (auto: the "
+        "larger of half the body width, twice the final depth and 20 dx; one more body length ahead of a body "
+        "that travels forward either way)", "m")
 
-    @field_validator("width", "height")
+    @field_validator("width", "height", "clearance")
     @classmethod
     def _positive(cls, v: Any) -> Any:
         if isinstance(v, float) and not (v > 0.0 and math.isfinite(v)):

@@ -28,10 +28,13 @@ def register(app: typer.Typer) -> None:
             "--only", help="Only these studies (repeatable or comma-separated): added_mass, vertical, calpha, "
                            "inclined, equivalence, guided, resolution.", show_default=False)] = None,
         dx: Annotated[float | None, typer.Option(
-            "--dx", help="Particle spacing of every run instead of the mode's [m] (at most the plates' 0.01 "
-                         "m thickness); the resolution ladder becomes dx, dx / 2.", show_default=False)] = None,
+            "--dx", help="Particle spacing of every run instead of the mode's [m] (at most 0.01: the "
+                         "0.03 m plates keep three rows of particles); the resolution ladder becomes dx, dx / 2.",
+            show_default=False)] = None,
         retry_failed: Annotated[bool, typer.Option("--retry-failed",
                                                    help="Run again the runs that failed before.")] = False,
+        report_only: Annotated[bool, typer.Option(
+            "--report-only", help="Simulate nothing: write the report from the runs already complete.")] = False,
         no_progress: Annotated[bool, typer.Option("--no-progress", help="No progress bars.")] = False,
     ) -> None:
         """Reproduce the paper's 2D studies (Figs 5-13, Tables 1-2) and write a report with figures and CSV."""
@@ -41,7 +44,7 @@ def register(app: typer.Typer) -> None:
             raise InputError("--quick and --full exclude each other: give one (default --quick)")
         mode = "full" if full else "quick"
         res = reproduce(out or Path(f"reproduction-{mode}"), mode, only, dx, progress=not no_progress,
-                        retry_failed=retry_failed)
+                        retry_failed=retry_failed, simulate=not report_only)
         typer.echo(f"report: {res.report}")
         if res.failed_runs:
             typer.echo(f"{len(res.failed_runs)} runs failed (listed in the report): "

@@ -15,7 +15,7 @@ from ditchsim.cases import Case, validate_case
 from ditchsim.io.csv import read_csv
 from ditchsim.io.rundir import RunDir
 from ditchsim.io.vtu import read_pvd
-from ditchsim.reproduce.figures import Snapshot
+from ditchsim.post.figures import Snapshot
 from ditchsim.reproduce.plan import RunSpec
 
 __all__ = ["RunData"]

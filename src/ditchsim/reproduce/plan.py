@@ -16,19 +16,29 @@ __all__ = ["MODES", "STUDIES", "Mode", "RunSpec", "Study", "TABLE2", "runs_for",
 
 @dataclass(frozen=True)
 class Mode:
-    """Resolutions and angle sets of one reproduction mode."""
+    """Resolution, domain and angle set of one reproduction mode."""
 
     name: str
     dx: float  # m, particle spacing of every study run
     ladder: tuple[float, ...]  # m, spacings of the resolution study (coarse to fine, ratio 2)
     angles: tuple[float, ...]  # deg, plate angles of the C_alpha study
+    domain: tuple[str, ...] = ()  # overrides of the water depth and tank clearance, the same for every run
+    domain_tag: str = ""  # in the run directory names
+    big_domain: tuple[str, ...] = ()  # the larger domain of the confinement check
+    big_tag: str = ""
 
+
+_D1 = ("water.depth=1.0", "tank.clearance=1.0")
+_D15 = ("water.depth=1.5", "tank.clearance=1.5")
 
 MODES = {
-    # the plates are 0.01 m thick: no spacing may be coarser (a plate needs a full row of particles)
-    "quick": Mode("quick", 0.01, (0.01, 0.005), (10.0, 15.0, 20.0, 30.0, 45.0, 60.0)),
+    # the plates are 0.03 m thick: at dx <= 0.01 m three rows of particles fill the kernel support across.
+    # quick keeps the bundled tanks (0.5 m of water, ~0.3 m clearance) and measures what they cost in
+    # confinement against a 1 m / 1 m domain; full runs in that domain and checks it against 1.5 m / 1.5 m.
+    "quick": Mode("quick", 0.01, (0.01, 0.005), (10.0, 15.0, 20.0, 30.0, 45.0, 60.0),
+                  (), "", _D1, "D1"),
     "full": Mode("full", 0.005, (0.01, 0.005, 0.0025),
-                 (10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 50.0, 60.0)),
+                 (10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 50.0, 60.0), _D1, "D1", _D15, "D1.5"),
 }
 
 
@@ -40,14 +50,17 @@ class RunSpec:
     case: str  # bundled case name
     overrides: tuple[str, ...] = ()
     dx: float = 0.01
+    domain: tuple[str, ...] = ()  # water depth and tank clearance of the mode
+    domain_tag: str = ""
 
     @property
     def dirname(self) -> str:
-        return f"{self.key}_dx{self.dx:g}"
+        tag = f"_{self.domain_tag}" if self.domain_tag else ""
+        return f"{self.key}{tag}_dx{self.dx:g}"
 
     @property
     def all_overrides(self) -> tuple[str, ...]:
-        return (*self.overrides, f"numerics.dx={self.dx:g}")
+        return (*self.overrides, *self.domain, f"numerics.dx={self.dx:g}")
 
     @property
     def command(self) -> str:
@@ -69,11 +82,17 @@ TABLE2 = (
 _BUNDLED_PLATES = {15.0: "plate15", 30.0: "plate30", 45.0: "plate45"}
 
 
-def plate_spec(alpha: float, dx: float) -> RunSpec:
+def _domain(mode: Mode, big: bool) -> dict:
+    return ({"domain": mode.big_domain, "domain_tag": mode.big_tag} if big else
+            {"domain": mode.domain, "domain_tag": mode.domain_tag})
+
+
+def plate_spec(alpha: float, mode: Mode, dx: float | None = None, big: bool = False) -> RunSpec:
     """Vertical 10 m/s entry of a plate at ``alpha`` degrees (bundled where the paper has the angle)."""
+    h = mode.dx if dx is None else dx
     if alpha in _BUNDLED_PLATES:
-        return RunSpec(f"plate_a{alpha:g}", _BUNDLED_PLATES[alpha], (), dx)
-    return RunSpec(f"plate_a{alpha:g}", "plate30", (f"body.alpha_deg={alpha:g}",), dx)
+        return RunSpec(f"plate_a{alpha:g}", _BUNDLED_PLATES[alpha], (), h, **_domain(mode, big))
+    return RunSpec(f"plate_a{alpha:g}", "plate30", (f"body.alpha_deg={alpha:g}",), h, **_domain(mode, big))
 
 
 #: half width [m] of the wedges other than the bundled 30 deg one (0.3 m): tall enough for the 0.1 m run,
@@ -81,20 +100,20 @@ def plate_spec(alpha: float, dx: float) -> RunSpec:
 _WEDGE_HALF_WIDTH = {15.0: 0.5, 45.0: 0.3}
 
 
-def wedge_spec(deadrise: float, dx: float) -> RunSpec:
+def wedge_spec(deadrise: float, mode: Mode, dx: float | None = None, big: bool = False) -> RunSpec:
     """Vertical 10 m/s entry of a wedge of ``deadrise`` degrees."""
     over = () if deadrise == 30.0 else (f"body.deadrise_deg={deadrise:g}",
                                         f"body.half_width={_WEDGE_HALF_WIDTH.get(deadrise, 0.3):g}")
-    return RunSpec(f"wedge_a{deadrise:g}", "wedge30", over, dx)
+    return RunSpec(f"wedge_a{deadrise:g}", "wedge30", over, mode.dx if dx is None else dx, **_domain(mode, big))
 
 
-def table2_spec(row: int, dx: float) -> RunSpec:
+def table2_spec(row: int, mode: Mode, dx: float | None = None) -> RunSpec:
     vx, vy, _, _, case, over = TABLE2[row]
-    return RunSpec(f"plate30_vx{vx:g}_vy{vy:g}", case, over, dx)
+    return RunSpec(f"plate30_vx{vx:g}_vy{vy:g}", case, over, mode.dx if dx is None else dx, **_domain(mode, False))
 
 
-def equivalent_spec(dx: float) -> RunSpec:
-    return RunSpec("plate30_vx0_vy41.76", "plate30_equivalent", (), dx)
+def equivalent_spec(mode: Mode) -> RunSpec:
+    return RunSpec("plate30_vx0_vy41.76", "plate30_equivalent", (), mode.dx, **_domain(mode, False))
 
 
 @dataclass(frozen=True)
@@ -123,24 +142,23 @@ def study_names() -> list[str]:
 
 def runs_for(study: str, mode: Mode) -> list[RunSpec]:
     """The runs ``study`` needs in ``mode`` (a run shared by studies appears in each; run once)."""
-    dx = mode.dx
     if study == "added_mass":
-        return [wedge_spec(30.0, dx)]
+        return [wedge_spec(30.0, mode)]
     if study == "vertical":
-        return [wedge_spec(30.0, dx), wedge_spec(15.0, dx), wedge_spec(45.0, dx),
-                *(plate_spec(a, dx) for a in (15.0, 30.0, 45.0))]
+        return [wedge_spec(30.0, mode), wedge_spec(15.0, mode), wedge_spec(45.0, mode),
+                *(plate_spec(a, mode) for a in (15.0, 30.0, 45.0))]
     if study == "calpha":
-        return [plate_spec(a, dx) for a in mode.angles]
+        return [plate_spec(a, mode) for a in mode.angles]
     if study == "inclined":
-        return [table2_spec(1, dx), plate_spec(30.0, dx)]
+        return [table2_spec(1, mode), plate_spec(30.0, mode)]
     if study == "equivalence":
-        return [*(table2_spec(i, dx) for i in range(len(TABLE2))), equivalent_spec(dx)]
+        return [*(table2_spec(i, mode) for i in range(len(TABLE2))), equivalent_spec(mode)]
     if study == "guided":
-        return [table2_spec(3, dx)]
+        return [table2_spec(3, mode)]
     if study == "resolution":
         out = []
         for h in mode.ladder:
-            out += [plate_spec(15.0, h), plate_spec(30.0, h), plate_spec(45.0, h), wedge_spec(30.0, h),
-                    table2_spec(0, h)]
-        return out
+            out += [plate_spec(15.0, mode, h), plate_spec(30.0, mode, h), plate_spec(45.0, mode, h),
+                    wedge_spec(30.0, mode, h), table2_spec(0, mode, h)]
+        return out + [wedge_spec(30.0, mode, big=True), plate_spec(30.0, mode, big=True)]
     raise KeyError(study)

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from ditchsim.errors import InputError, check_range
 from ditchsim.io.atomic import atomic_write_text
-from ditchsim.reproduce import analysis as an
+from ditchsim.post import fits as an
 from ditchsim.reproduce.plan import MODES, STUDIES, Mode, study_names
 from ditchsim.reproduce.runner import Outcome, ensure_run
 from ditchsim.reproduce.studies import STUDY_FUNCTIONS, Context, Section, required_runs
@@ -23,8 +23,8 @@ from ditchsim.reproduce.studies import STUDY_FUNCTIONS, Context, Section, requir
 __all__ = ["NUMERICS_KEYS", "ReproduceResult", "reproduce", "resolve_mode", "resolve_studies"]
 
 #: the numerical set-up every run must share (all of [numerics] but the spacing, and the c0 choice)
-#: m, thickness of the bundled plates: the coarsest spacing that still represents them
-PLATE_THICKNESS = 0.01
+#: m, the coarsest spacing: the bundled plates (0.03 m thick) keep three particle rows, a full kernel support
+MAX_DX = 0.01
 NUMERICS_KEYS = ("h_over_dx", "kernel", "cfl", "artificial_viscosity", "density_diffusion", "shifting",
                  "pressure_floor", "c0_factor")
 
@@ -42,7 +42,7 @@ class ReproduceResult:
 
     @property
     def failed_runs(self) -> list[Outcome]:
-        return [o for o in self.outcomes if not o.ok]
+        return [o for o in self.outcomes if o.status == "failed"]
 
 
 def resolve_mode(mode: str, dx: float | None = None) -> Mode:
@@ -52,7 +52,7 @@ def resolve_mode(mode: str, dx: float | None = None) -> Mode:
     m = MODES[mode]
     if dx is None:
         return m
-    dx = check_range("--dx", dx, 0.0, PLATE_THICKNESS, lo_open=True)  # a plate needs a full row of particles
+    dx = check_range("--dx", dx, 0.0, MAX_DX, lo_open=True)
     return replace(m, dx=float(dx), ladder=(float(dx), 0.5 * dx))
 
 
@@ -68,11 +68,13 @@ def resolve_studies(only: list[str] | None) -> list[str]:
     return [n for n in names if n in chosen]
 
 
-def _run_all(specs, runs_dir: Path, console, progress: bool, retry_failed: bool) -> list[Outcome]:
+def _run_all(specs, runs_dir: Path, console, progress: bool, retry_failed: bool,
+             simulate: bool) -> list[Outcome]:
     outcomes = []
     for i, spec in enumerate(specs, 1):
         console.print(f"[{i}/{len(specs)}] {spec.dirname}: {spec.command}")
-        o = ensure_run(spec, runs_dir, console=console, progress=progress, retry_failed=retry_failed)
+        o = ensure_run(spec, runs_dir, console=console, progress=progress, retry_failed=retry_failed,
+                       simulate=simulate)
         tail = f" in {o.wall_s:.1f} s" if o.status in ("ran", "resumed", "rerun") else ""
         console.print(f"[{i}/{len(specs)}] {spec.dirname}: {o.status}{tail}" + (f" ({o.message})" if o.message
                                                                                  else ""))
@@ -149,8 +151,11 @@ def _section_lines(sec: Section) -> list[str]:
 
 def reproduce(out: str | os.PathLike[str], mode: str = "quick", only: list[str] | None = None,
               dx: float | None = None, *, progress: bool = True, retry_failed: bool = False,
-              console=None) -> ReproduceResult:
-    """Run (or reuse) what the chosen studies need and write ``out/report.md``; see the module docstring."""
+              simulate: bool = True, console=None) -> ReproduceResult:
+    """Run (or reuse) what the chosen studies need and write ``out/report.md``; see the module docstring.
+
+    ``simulate=False`` writes the report from the runs that are complete, listing the others as missing.
+    """
     from rich.console import Console
 
     from ditchsim import __version__
@@ -164,7 +169,7 @@ def reproduce(out: str | os.PathLike[str], mode: str = "quick", only: list[str] 
     specs = required_runs(names, m)
     console.print(f"ditchsim reproduce ({m.name}, dx = {m.dx:g} m): {len(specs)} runs for "
                   f"{', '.join(names)} -> {out_dir}")
-    outcomes = _run_all(specs, out_dir / "runs", console, progress, retry_failed)
+    outcomes = _run_all(specs, out_dir / "runs", console, progress, retry_failed, simulate)
     ctx = Context(out_dir, m, {o.spec.dirname: o for o in outcomes})
     sections = []
     for study in STUDIES:
@@ -178,12 +183,14 @@ def reproduce(out: str | os.PathLike[str], mode: str = "quick", only: list[str] 
         sections.append(sec)
     numerics, differ = _numerics(outcomes)
     wall = time.perf_counter() - t0
-    n_fail = sum(not o.ok for o in outcomes)
+    n_fail = sum(o.status == "failed" for o in outcomes)
+    n_missing = sum(o.status == "missing" for o in outcomes)
     lines = ["# Reproduction of Kamoulakos, 'Aspects of analysis and simulation of a flaperon ditching "
              "scenario', Sections IV-VI", "",
              f"ditchsim {__version__}, `ditchsim reproduce --{m.name}" + (f" --dx {m.dx:g}" if dx else "")
              + (f" --only {','.join(names)}" if only else "") + f"`, {_dt.date.today().isoformat()}; "
-             f"{len(outcomes)} runs ({sum(o.status == 'reused' for o in outcomes)} reused, {n_fail} failed), "
+             f"{len(outcomes)} runs ({sum(o.status == 'reused' for o in outcomes)} reused, {n_fail} failed"
+             + (f", {n_missing} not run yet" if n_missing else "") + "), "
              f"{wall:.0f} s.", "",
              "Every figure of the paper's Sections IV-VI redrawn from our own SPH beside the closed-form "
              "theory, with the paper's fitted coefficients next to ours. Differences are SPH minus "

@@ -25,7 +25,8 @@ __all__ = ["Outcome", "ensure_run"]
 
 @dataclass
 class Outcome:
-    """What became of one run: ``status`` is reused | ran | resumed | rerun | failed."""
+    """What became of one run: ``status`` is reused | ran | resumed | rerun | failed | missing (not run:
+    ``simulate=False``)."""
 
     spec: RunSpec
     run_dir: Path
@@ -35,7 +36,8 @@ class Outcome:
 
     @property
     def ok(self) -> bool:
-        return self.status != "failed"
+        """The run is complete and can be analysed."""
+        return self.status not in ("failed", "missing")
 
     def summary(self) -> dict:
         """The run's summary.json ({} when there is none)."""
@@ -53,8 +55,11 @@ def _read_summary(rd: RunDir) -> dict | None:
 
 
 def ensure_run(spec: RunSpec, runs_dir: Path, *, console=None, progress: bool = True,
-               retry_failed: bool = False) -> Outcome:
-    """Reuse, resume or make the run ``spec`` under ``runs_dir``; return its :class:`Outcome`."""
+               retry_failed: bool = False, simulate: bool = True) -> Outcome:
+    """Reuse, resume or make the run ``spec`` under ``runs_dir``; return its :class:`Outcome`.
+
+    With ``simulate=False`` nothing is simulated: a run that is not complete is "missing".
+    """
     from ditchsim.sph.run import run_case
 
     rd = RunDir(Path(runs_dir) / spec.dirname)
@@ -73,6 +78,8 @@ def ensure_run(spec: RunSpec, runs_dir: Path, *, console=None, progress: bool = 
             return Outcome(spec, rd.path, "failed", f"failed earlier (not retried): {prior.get('diagnostic')}")
         if not same:
             note = "the case changed since the earlier run: re-simulated"
+    if not simulate:
+        return Outcome(spec, rd.path, "missing", "not run yet (--report-only)")
     resume = None
     ck = latest_checkpoint(rd.checkpoints) if rd.path.is_dir() else None
     if ck is not None and not note:

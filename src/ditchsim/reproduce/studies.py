@@ -2,7 +2,7 @@
 tables, CSV files and the headline numbers (``Section.metrics``) that the report and the tests read.
 
 Theory is always the closed form of :mod:`ditchsim.theory` (paper equation numbers given); the simulated
-force is fitted only over the linear range of :func:`ditchsim.reproduce.analysis.linear_window`, the same
+force is fitted only over the linear range of :func:`ditchsim.post.fits.linear_window`, the same
 rule for every run. A study whose runs failed says which, and reports what the others allow.
 """
 
@@ -16,9 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from ditchsim.io.csv import write_csv
-from ditchsim.reproduce import analysis as an
-from ditchsim.reproduce.data import RunData
-from ditchsim.reproduce.figures import (
+from ditchsim.post import fits as an
+from ditchsim.post.figures import (
     Curve,
     calpha_figure,
     collapse_figure,
@@ -26,6 +25,7 @@ from ditchsim.reproduce.figures import (
     force_figure,
     resolution_figure,
 )
+from ditchsim.reproduce.data import RunData
 from ditchsim.reproduce.plan import (
     TABLE2,
     Mode,
@@ -174,7 +174,7 @@ def _force_csv(ctx: Context, name: str, run: RunData, theories: dict[str, np.nda
 
 # ------------------------------------------------------------------------------------------------ study 1
 def added_mass(ctx: Context, sec: Section) -> None:
-    run = ctx.data(wedge_spec(30.0, ctx.mode.dx), sec)
+    run = ctx.data(wedge_spec(30.0, ctx.mode), sec)
     if run is None:
         return
     snap = run.snapshot()
@@ -189,13 +189,13 @@ def added_mass(ctx: Context, sec: Section) -> None:
     keel_x = float(snap.x[body][np.argmin(snap.y[body])])
     fluid = snap.kind == 0
     rho = float(run.case.water.density)
-    mass = rho * run.dx * run.dx
-    p_y = mass * float(np.sum(snap.vy[fluid]))
-    m_a = an.added_mass_from_momentum(p_y, v)
-    k_mom = math.sqrt(2.0 * m_a / (rho * math.pi)) / x_half
-    impulse = float(np.trapezoid(run.fy[run.time <= snap.time + 1e-15], run.time[run.time <= snap.time + 1e-15]))
+    upto = run.time <= snap.time * (1.0 + 1e-12)
+    m_a = an.added_mass_from_impulse(np.concatenate([[0.0], run.time[upto]]),
+                                     np.concatenate([[0.0], run.fy[upto]]), v)
+    k_imp = math.sqrt(2.0 * m_a / (rho * math.pi)) / x_half if m_a > 0.0 else math.nan
     res = plate_result(run)
-    k_force = math.sqrt(res.fit.slope / (rho * math.pi * v * v / math.tan(beta) ** 2)) if res.fit else math.nan
+    k_force = (math.sqrt(res.fit.slope / (rho * math.pi * v * v / math.tan(beta) ** 2))
+               if res.fit is not None and res.fit.slope > 0.0 else math.nan)
     models = [("von Karman, x", "karman", "gold"), ("modified, sqrt(pi/2) x", "modified", "red"),
               ("Wagner, (pi/2) x", "wagner", "tab:blue")]
     radii = [width_factor(m) * x_half for _, m, _ in models]
@@ -214,23 +214,24 @@ def added_mass(ctx: Context, sec: Section) -> None:
     write_csv(p, ["width factor k [-]", "radius [m]", "share of downward momentum [-]", "mean vy/V [-]"],
               [(width_factor(m), r, s, mv) for (_, m, _), r, (s, mv) in zip(models, radii, shares, strict=True)])
     sec.csvs.append(p)
-    sec.metrics.update(k_momentum=k_mom, k_force=k_force, momentum_over_impulse=-p_y / impulse if impulse else math.nan)
+    sec.metrics.update(k_impulse=k_imp, k_force=k_force)
     sec.add(f"The last snapshot of the 30 deg wedge at {v:g} m/s (depth {depth:.3f} m, von Karman half width "
             f"x = {x_half:.3f} m), water coloured by its vertical velocity, with the three semicircles on the calm "
             f"surface.", "", f"![Fig. 5]({ctx.rel(fig)})", "")
     sec.add(*_table(["added mass of", "k = r / x", "radius [m]", "share of the downward momentum inside",
                      "mean vy / V inside"], rows))
-    sec.add(f"Measured from the water itself, the added mass is the water's downward momentum over V "
-            f"(the body gives the water all the momentum it has): m_a = {m_a:.1f} kg/m, the semicircle of "
-            f"radius **k = {k_mom:.3f} x**. The force slope over the linear range gives k = {_f(k_force)} "
-            f"(F = rho pi k^2 V^2 cot^2(beta) y). The paper's modified width is sqrt(pi/2) = 1.253, "
-            f"Wagner's pi/2 = 1.571, von Karman's 1. "
-            f"Check: the water's momentum is {_f(-p_y / impulse if impulse else math.nan, '.4f')} of the "
-            f"impulse the body gave it (1 exactly in the continuum).", "")
-    sec.add("Reading: our SPH water carries more downward momentum than the paper's modified semicircle "
-            "holds and less than Wagner's, " if math.isfinite(k_mom) and 1.253 < k_mom < 1.571 else
-            "Reading: ", f"k = {k_mom:.3f}; the paper chose sqrt(pi/2) as a visual compromise (its Fig. 5), and "
-            f"this number puts that choice on a scale.", "")
+    sec.add(f"The added mass the SPH force implies: the momentum theory of Eqs 1-3 writes the impulse of the "
+            f"force as m_a V, so m_a = {m_a:.1f} kg/m at this depth, the semicircle of radius "
+            f"**k = {_f(k_imp)} x**. The force slope over the linear range gives k = {_f(k_force)} "
+            f"(F = rho pi k^2 V^2 cot^2(beta) y). The paper's modified width is sqrt(pi/2) = 1.253, Wagner's "
+            f"pi/2 = 1.571, von Karman's 1.", "")
+    if math.isfinite(k_imp):
+        where = ("between the paper's modified semicircle and Wagner's" if 1.2533 < k_imp < 1.5708 else
+                 "below the paper's modified semicircle" if k_imp <= 1.2533 else "beyond Wagner's semicircle")
+        sec.add(f"Reading: the water our SPH sets in motion corresponds to a semicircle {where}; the paper "
+                f"chose sqrt(pi/2) as a visual compromise (its Fig. 5), and this number puts that choice on a "
+                f"scale.", "")
+    sec.metrics["k_modified_over_sph"] = 1.2533 / k_imp if math.isfinite(k_imp) else math.nan
 
 
 # ------------------------------------------------------------------------------------------------ study 2
@@ -239,8 +240,8 @@ def vertical(ctx: Context, sec: Section) -> None:
     rows = []
     plates: dict[float, PlateResult] = {}
     for angle in (15.0, 30.0, 45.0):
-        wedge = ctx.data(wedge_spec(angle, dx), sec)
-        plate = ctx.data(plate_spec(angle, dx), sec)
+        wedge = ctx.data(wedge_spec(angle, ctx.mode), sec)
+        plate = ctx.data(plate_spec(angle, ctx.mode), sec)
         curves: list[Curve] = []
         window = None
         if wedge is not None:
@@ -286,7 +287,7 @@ def vertical(ctx: Context, sec: Section) -> None:
                                f"Fig. {n}: wedge and plate at {angle:g} deg, vertical entry at 10 m/s "
                                f"(dx = {dx:g} m)", curves, window)
             sec.figures.append(fig)
-    for n, spec, what in ((6, wedge_spec(30.0, dx), "wedge"), (7, plate_spec(30.0, dx), "flat plate")):
+    for n, spec, what in ((6, wedge_spec(30.0, ctx.mode), "wedge"), (7, plate_spec(30.0, ctx.mode), "flat plate")):
         run = ctx.data(spec, sec)
         snap = run.snapshot() if run is not None else None
         if snap is None:
@@ -311,13 +312,13 @@ def vertical(ctx: Context, sec: Section) -> None:
 def calpha(ctx: Context, sec: Section) -> None:
     results: list[PlateResult] = []
     for a in ctx.mode.angles:
-        run = ctx.data(plate_spec(a, ctx.mode.dx), sec)
+        run = ctx.data(plate_spec(a, ctx.mode), sec)
         if run is not None:
             results.append(plate_result(run))
     if not results:
         return
     res_unc = _resolution_uncertainty(ctx)
-    alpha = np.array([math.degrees(r.run.alpha) for r in results])
+    alpha = np.array([float(r.run.case.body.alpha_deg) for r in results])
     c = np.array([r.c_alpha for r in results])
     u = np.array([math.hypot(r.c_unc, res_unc.get(float(a), 0.0)) for r, a in zip(results, alpha, strict=True)])
     a_fit, b_fit = an.fit_log_law(alpha, c)
@@ -367,9 +368,9 @@ def _resolution_uncertainty(ctx: Context) -> dict[float, float]:
     for a in (15.0, 30.0, 45.0):
         cs = []
         for h in (dx, other):
-            o = ctx.outcomes.get(plate_spec(a, h).dirname)
+            o = ctx.outcomes.get(plate_spec(a, ctx.mode, h).dirname)
             if o is not None and o.ok:
-                cs.append(plate_result(RunData(plate_spec(a, h), o.run_dir)).c_alpha)
+                cs.append(plate_result(RunData(plate_spec(a, ctx.mode, h), o.run_dir)).c_alpha)
         if len(cs) == 2 and all(math.isfinite(v) for v in cs):
             out[a] = abs(cs[0] - cs[1])
     return out
@@ -377,8 +378,8 @@ def _resolution_uncertainty(ctx: Context) -> dict[float, float]:
 
 # ------------------------------------------------------------------------------------------------ study 4
 def inclined(ctx: Context, sec: Section) -> None:
-    run = ctx.data(table2_spec(1, ctx.mode.dx), sec)
-    vert = ctx.data(plate_spec(30.0, ctx.mode.dx), sec)
+    run = ctx.data(table2_spec(1, ctx.mode), sec)
+    vert = ctx.data(plate_spec(30.0, ctx.mode), sec)
     if run is None:
         return
     r = plate_result(run)
@@ -408,9 +409,8 @@ def inclined(ctx: Context, sec: Section) -> None:
 
 # ------------------------------------------------------------------------------------------------ study 5
 def equivalence(ctx: Context, sec: Section) -> None:
-    dx = ctx.mode.dx
-    inc = ctx.data(table2_spec(0, dx), sec)
-    ver = ctx.data(equivalent_spec(dx), sec)
+    inc = ctx.data(table2_spec(0, ctx.mode), sec)
+    ver = ctx.data(equivalent_spec(ctx.mode), sec)
     if inc is not None and ver is not None:
         ri = plate_result(inc)
         grid = np.linspace(0.0, float(np.max(inc.depth)), 100)
@@ -429,9 +429,10 @@ def equivalence(ctx: Context, sec: Section) -> None:
                 f"rows; least squares {_pct(lsq)}). Eq. 14 with Eq. 10's C_alpha: inclined {_pct(ri.eq10_lsq)}, "
                 f"vertical {_pct(rv.eq10_lsq)} (least squares).", "", f"![Fig. 13]({ctx.rel(fig)})", "")
     rows, raw, scaled, ceff, slopes, csv_rows = [], [], [], [], [], []
+    collapse = None
     markers = iter(["o", "s", "^", "v", "D", "x"])
     for i, (vx, vy, vn_p, v0_p, _, _) in enumerate(TABLE2):
-        run = ctx.data(table2_spec(i, dx), sec)
+        run = ctx.data(table2_spec(i, ctx.mode), sec)
         alpha = math.radians(30.0)
         vn = vx * math.sin(alpha) + vy * math.cos(alpha)  # Eq. 13
         v0 = vn / math.cos(alpha)  # Eq. 12
@@ -462,10 +463,10 @@ def equivalence(ctx: Context, sec: Section) -> None:
         cv_s = float(np.std(s[ok]) / np.mean(s[ok]))
         sec.metrics.update(collapse_cv=cv_c, raw_cv=cv_s, c_eff_mean=float(np.mean(c[ok])))
         grid = np.linspace(0.0, 0.1, 50)
-        fig = collapse_figure(ctx.figure("table2_collapse"), raw, scaled,
+        collapse = collapse_figure(ctx.figure("table2_collapse"), raw, scaled,
                               Curve(f"Eq. 14: C_alpha y, C_alpha of Eq. 10 = {float(c_alpha_fit(30.0)):.3f}", grid,
                                     float(c_alpha_fit(30.0)) * grid))
-        sec.figures.append(fig)
+        sec.figures.append(collapse)
         sec.add(f"All six approaches of Table 2. V_n and V_0 are ours from Eqs 13 and 12 (the paper's in "
                 f"brackets). Divided by (pi/2)^2 rho V0^2 cot^2(alpha), Eq. 14 says every force becomes the same "
                 f"C_alpha y. The slopes of the raw forces spread by {100 * cv_s:.1f} % (coefficient of "
@@ -473,13 +474,13 @@ def equivalence(ctx: Context, sec: Section) -> None:
                 f"collapses the forces in our SPH.", "")
     sec.add(*_table(["Vx0 [m/s]", "Vy0 [m/s]", "Vn [m/s] (paper)", "V0 [m/s] (paper)", "effective C_alpha",
                      "Eq. 14 mean rel. diff.", "Eq. 14 least-squares diff."], rows))
-    if len(sec.figures) > 1 or (sec.figures and inc is None):
-        sec.add(f"![Table 2 collapse]({ctx.rel(sec.figures[-1])})", "")
+    if collapse is not None:
+        sec.add(f"![Table 2 collapse]({ctx.rel(collapse)})", "")
 
 
 # ------------------------------------------------------------------------------------------------ study 6
 def guided(ctx: Context, sec: Section) -> None:
-    run = ctx.data(table2_spec(3, ctx.mode.dx), sec)
+    run = ctx.data(table2_spec(3, ctx.mode), sec)
     if run is None:
         return
     r = plate_result(run)
@@ -512,11 +513,11 @@ def guided(ctx: Context, sec: Section) -> None:
 def resolution(ctx: Context, sec: Section) -> None:
     lad = ctx.mode.ladder
     cases: dict[str, Callable[[float], RunSpec]] = {
-        "plate 15 deg, C_alpha": lambda h: plate_spec(15.0, h),
-        "plate 30 deg, C_alpha": lambda h: plate_spec(30.0, h),
-        "plate 45 deg, C_alpha": lambda h: plate_spec(45.0, h),
-        "wedge 30 deg, slope / Eq. 8": lambda h: wedge_spec(30.0, h),
-        "plate 30 deg at 55/10 m/s, effective C_alpha": lambda h: table2_spec(0, h),
+        "plate 15 deg, C_alpha": lambda h: plate_spec(15.0, ctx.mode, h),
+        "plate 30 deg, C_alpha": lambda h: plate_spec(30.0, ctx.mode, h),
+        "plate 45 deg, C_alpha": lambda h: plate_spec(45.0, ctx.mode, h),
+        "wedge 30 deg, slope / Eq. 8": lambda h: wedge_spec(30.0, ctx.mode, h),
+        "plate 30 deg at 55/10 m/s, effective C_alpha": lambda h: table2_spec(0, ctx.mode, h),
     }
     series, rows, csv_rows = {}, [], []
     for label, make in cases.items():
@@ -545,6 +546,25 @@ def resolution(ctx: Context, sec: Section) -> None:
         sec.metrics[f"{key}_finest_change"] = change
         for h, v, u in zip(lad, qa, ea, strict=True):
             csv_rows.append((len(csv_rows), h, v, u))
+    conf_rows = []
+    m = ctx.mode
+    for label, make, metric in (("wedge 30 deg, slope / Eq. 8", lambda big: wedge_spec(30.0, m, big=big), "wedge"),
+                                ("plate 30 deg, C_alpha", lambda big: plate_spec(30.0, m, big=big), "plate")):
+        vals = []
+        for big in (False, True):
+            run = ctx.data(make(big), sec)
+            if run is None:
+                vals.append((math.nan, math.nan))
+                continue
+            r = plate_result(run)
+            if run.case.body.shape == "wedge":
+                ref = _wedge_theories(run, np.array([1.0]))["modified von Karman, Eq. 8"][0]
+                vals.append((r.fit.slope / ref if r.fit else math.nan, r.fit.uncertainty / ref if r.fit else math.nan))
+            else:
+                vals.append((r.c_alpha, r.c_unc))
+        change = vals[1][0] / vals[0][0] - 1.0 if all(math.isfinite(v[0]) for v in vals) else math.nan
+        sec.metrics[f"confinement_{metric}"] = change
+        conf_rows.append([label, *(f"{_f(v)} +- {_f(u)}" for v, u in vals), _pct(change)])
     p = ctx.csv("resolution")
     write_csv(p, ["row [-]", "dx [m]", "value [-]", "uncertainty [-]"], csv_rows)
     sec.csvs.append(p)
@@ -558,6 +578,12 @@ def resolution(ctx: Context, sec: Section) -> None:
     sec.add(*_table(["quantity", *(f"dx = {h:g} m" for h in lad), "change, finest pair", "observed order",
                      "extrapolated"], rows))
     sec.add(f"![resolution]({ctx.rel(fig)})", "")
+    here = (", ".join(m.domain) if m.domain else
+            "the bundled tanks: 0.5 m of water, about 0.3 m of water beyond the body")
+    sec.add(f"**Confinement.** The tank walls and the bottom hold the water in, and a confined flow loads the "
+            f"body more (the displaced water must rise everywhere). Domain of the studies above: {here}; "
+            f"larger domain: {', '.join(m.big_domain)}, both at dx = {m.dx:g} m:", "")
+    sec.add(*_table(["quantity", "domain of the studies", "larger domain", "change"], conf_rows))
 
 
 STUDY_FUNCTIONS: dict[str, Callable[[Context, Section], None]] = {

@@ -122,7 +122,8 @@ def plan_layout(case) -> Layout:
         if case.run.until_depth is not None:
             final_depth = float(case.run.until_depth)
         bx0, by0, bx1, by1 = poly.bbox()
-        margin = max(0.5 * (bx1 - bx0), 2.0 * final_depth, 20.0 * dx)
+        clear = case.tank.clearance
+        margin = max(0.5 * (bx1 - bx0), 2.0 * final_depth, 20.0 * dx) if clear == "auto" else float(clear)
         # a body that travels forward pushes water and its spray jet ahead: one more body length of water
         # there keeps the end wall from confining the flow under the body (the pile-up raised the force)
         ahead = margin + ((bx1 - bx0) if sx > 0.0 else 0.0)

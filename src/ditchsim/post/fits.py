@@ -1,6 +1,6 @@
-"""The numbers of the reproduction: where a force is linear in depth, C_alpha fitted there with its
-uncertainty, how far a simulated curve lies from a theory, the added mass seen in the water, and how well
-force curves collapse by the normal speed (the paper, Sections IV-VI).
+"""Fits of simulated force curves: where a force is linear in depth, C_alpha fitted there with its
+uncertainty, how far a simulated curve lies from a theory, the added mass seen in the water, convergence
+under refinement (the paper, Sections IV-VI).
 
 Pure NumPy on arrays, no files: :mod:`ditchsim.reproduce.studies` feeds it what the runs wrote.
 
@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["LinearFit", "added_mass_from_momentum", "c_alpha_from_slope", "circle_shares", "fit_log_law",
+__all__ = ["LinearFit", "added_mass_from_impulse", "c_alpha_from_slope", "circle_shares", "fit_log_law",
            "fit_through_origin", "linear_window", "relative_difference", "richardson", "slope_unit"]
 
 #: the window ends before Wagner's spray root reaches this fraction of the plate
@@ -161,13 +161,16 @@ def richardson(h, q) -> tuple[float, float]:
     return float(q[2] - d2 / (r ** p - 1.0)), float(p)
 
 
-def added_mass_from_momentum(fluid_momentum_y: float, v: float) -> float:
-    """Added mass per span [kg/m] from the water's downward momentum: m_a = -P_y / V (gravity off).
+def added_mass_from_impulse(time, force, v: float) -> float:
+    """Added mass per span [kg/m] of a body entering at constant speed ``v``: m_a = (integral F dt) / V.
 
-    The body at constant speed gives the water all the momentum it has, the impulse of the force, and the
-    momentum theory of Eqs 1-3 writes that impulse as m_a V.
+    The momentum theory of the paper's Eqs 1-3 writes the force as F = d(m_a V)/dt; from rest (m_a = 0 at
+    first contact) the impulse of the force is m_a V. (The water's own momentum is not a measure of m_a in a
+    tank: the bottom pushes back on it.)
     """
-    return -float(fluid_momentum_y) / float(v)
+    t = np.asarray(time, dtype=float)
+    f = np.asarray(force, dtype=float)
+    return float(np.trapezoid(f, t)) / float(v) if t.size > 1 else math.nan
 
 
 def circle_shares(x, y, vy, centre_x: float, radii, v: float) -> list[tuple[float, float]]:

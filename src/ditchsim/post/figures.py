@@ -90,15 +90,21 @@ def field_figure(path: Path, snap: Snapshot, v_ref: float, title: str, *, what: 
         f &= inside
     val = snap.vy[f] / v_ref if what == "vy" else np.hypot(snap.vx[f], snap.vy[f]) / v_ref
     lim = (-1.0, 1.0) if what == "vy" else (0.0, float(np.nanpercentile(val, 99.5)) if val.size else 1.0)
-    sc = ax.scatter(snap.x[f], snap.y[f], c=val, s=2.0, cmap="RdBu_r" if what == "vy" else "viridis",
-                    vmin=lim[0], vmax=lim[1], linewidths=0)
-    fig.colorbar(sc, ax=ax, label="vy / V" if what == "vy" else "|v| / V")
+    cmap = "RdBu_r" if what == "vy" else "viridis"
+    label = "vy / V" if what == "vy" else "|v| / V"
     if quiver and np.any(f):
+        # Figs 6-7: arrows on a thinned lattice, coloured by |v| / V; an arrow of speed V is 4 % of the view
+        ax.scatter(snap.x[f], snap.y[f], s=1.0, color="0.85", linewidths=0)
         idx = np.flatnonzero(f)
-        step = max(1, idx.size // 1500)
-        idx = idx[::step]
-        ax.quiver(snap.x[idx], snap.y[idx], snap.vx[idx], snap.vy[idx], color="k", width=0.0015,
-                  scale=25.0 * v_ref, alpha=0.7)
+        idx = idx[:: max(1, idx.size // 900)]
+        span = (window[1] - window[0]) if window is not None else float(np.ptp(snap.x[f]))
+        q = ax.quiver(snap.x[idx], snap.y[idx], snap.vx[idx], snap.vy[idx], val[np.searchsorted(np.flatnonzero(f),
+                      idx)], cmap=cmap, clim=lim, angles="xy", scale_units="xy", scale=v_ref / (0.04 * span),
+                      width=0.0022)
+        fig.colorbar(q, ax=ax, label=label)
+    else:
+        sc = ax.scatter(snap.x[f], snap.y[f], c=val, s=2.0, cmap=cmap, vmin=lim[0], vmax=lim[1], linewidths=0)
+        fig.colorbar(sc, ax=ax, label=label)
     ax.plot(snap.x[b], snap.y[b], ".", color="0.4", ms=1.5)
     theta = np.linspace(np.pi, 2.0 * np.pi, 200)
     for cx, r, colour, label in circles:

@@ -1,4 +1,4 @@
-"""The reproduction's numbers (ditchsim.reproduce.analysis) against analytical references."""
+"""Fits of simulated force curves (ditchsim.post.fits) against analytical references."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from ditchsim.reproduce import analysis as an
+from ditchsim.post import fits as an
 from ditchsim.theory.plate import c_alpha_fit, force_inclined
 
 
@@ -77,16 +77,28 @@ def test_richardson_on_a_second_order_sequence_and_refusal_when_oscillating():
     assert all(math.isnan(v) for v in an.richardson(h, np.array([0.6, 0.7, 0.65])))
 
 
-def test_added_mass_and_circle_shares_of_a_uniform_field():
-    """Water moving down uniformly at V inside a half disc of radius R: m_a = rho pi R^2 / 2 and the
-    semicircle of radius R holds all of the downward momentum, one of radius R/2 a quarter."""
+@pytest.mark.parametrize("model", ["karman", "modified", "wagner"])
+def test_added_mass_from_the_impulse_of_each_theory_is_its_own_semicircle(model):
+    """Eqs 1-3: the impulse of a constant-speed entry force is m_a V, so the force of each width model,
+    integrated in time, gives back rho pi (k x)^2 / 2 of ditchsim.theory.added_mass."""
+    from ditchsim.theory.added_mass import added_mass
+    from ditchsim.theory.wedge import force_constant_speed
+
+    v, beta = 10.0, math.radians(30.0)
+    t = np.linspace(0.0, 0.01, 2001)
+    f = force_constant_speed(v * t, v, beta, model=model)
+    m_a = an.added_mass_from_impulse(t, f, v)
+    assert m_a == pytest.approx(float(added_mass(v * t[-1] / math.tan(beta), model=model)), rel=1e-6)
+
+
+def test_circle_shares_of_a_uniform_field():
+    """Water moving down uniformly at V inside a half disc of radius R: the semicircle of radius R holds
+    all of the downward momentum, one of radius R/2 a quarter."""
     rng = np.random.default_rng(3)
     r = 0.2 * np.sqrt(rng.uniform(size=200_000))
     th = rng.uniform(np.pi, 2 * np.pi, size=r.size)
     x, y = r * np.cos(th), r * np.sin(th)
     v = 10.0
-    mass = 1000.0 * 0.5 * math.pi * 0.2 ** 2 / r.size
-    assert an.added_mass_from_momentum(-mass * v * r.size, v) == pytest.approx(1000.0 * math.pi * 0.04 / 2)
     (s1, m1), (s2, m2) = an.circle_shares(x, y, np.full(r.size, -v), 0.0, [0.2, 0.1], v)
     assert s1 == pytest.approx(1.0) and m1 == pytest.approx(-1.0)
     assert s2 == pytest.approx(0.25, abs=0.01)
