@@ -36,6 +36,35 @@ class Curve:
     fmt: str = "-"
     marker_size: float = 2.0
 
+    @property
+    def is_data(self) -> bool:
+        """Markers (a simulation), not a line (a theory)."""
+        return not any(ch in self.fmt for ch in "-:")
+
+
+def _binned(depth: np.ndarray, force: np.ndarray, n: int = 25) -> tuple[np.ndarray, np.ndarray]:
+    """Mean force in ``n`` equal depth bins (the acoustic noise of weakly-compressible SPH averages out)."""
+    d, f = np.asarray(depth, dtype=float), np.asarray(force, dtype=float)
+    if d.size < 2 * n:
+        return d, f
+    edges = np.linspace(float(d.min()), float(d.max()), n + 1)
+    idx = np.clip(np.digitize(d, edges) - 1, 0, n - 1)
+    cnt = np.bincount(idx, minlength=n)
+    ok = cnt > 0
+    return (np.bincount(idx, d, minlength=n)[ok] / cnt[ok], np.bincount(idx, f, minlength=n)[ok] / cnt[ok])
+
+
+def _plot_curve(ax, c: Curve, scale: float) -> None:
+    """A simulated curve as faint points plus its binned mean; a theory as a line."""
+    f = np.asarray(c.force) * scale
+    if not c.is_data:
+        ax.plot(c.depth, f, c.fmt, lw=1.3, label=c.label)
+        return
+    pts = ax.plot(c.depth, f, c.fmt, ms=c.marker_size, alpha=0.3)
+    bd, bf = _binned(c.depth, f)
+    ax.plot(bd, bf, "-", color=pts[0].get_color(), lw=1.6, marker=c.fmt[0] if c.fmt[0] not in "-:." else None,
+            ms=3.5, label=f"{c.label} (points; line: mean of 25 depth bins)")
+
 
 @dataclass
 class Snapshot:
@@ -64,7 +93,7 @@ def force_figure(path: Path, title: str, curves: Sequence[Curve], window: tuple[
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7.0, 4.4))
     for c in curves:
-        ax.plot(c.depth, np.asarray(c.force) * scale, c.fmt, ms=c.marker_size, lw=1.3, label=c.label)
+        _plot_curve(ax, c, scale)
     if window is not None:
         ax.axvspan(window[0], window[1], color="0.9", zorder=0, label="linear range (fit window)")
     ax.set_xlabel("immersion depth y [m]")
@@ -149,9 +178,9 @@ def collapse_figure(path: Path, raw: Sequence[Curve], scaled: Sequence[Curve], r
     plt = _plt()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11.0, 4.4))
     for c in raw:
-        a1.plot(c.depth, np.asarray(c.force) * 1e-3, c.fmt, ms=c.marker_size, lw=1.0, label=c.label)
+        _plot_curve(a1, c, 1e-3)
     for c in scaled:
-        a2.plot(c.depth, c.force, c.fmt, ms=c.marker_size, lw=1.0, label=c.label)
+        _plot_curve(a2, c, 1.0)
     a2.plot(reference.depth, reference.force, "k-", lw=1.5, label=reference.label)
     a1.set_ylabel("vertical force Fy [kN/m]")
     a2.set_ylabel("Fy / [(pi/2)^2 rho V0^2 cot^2(alpha)]  [m]")

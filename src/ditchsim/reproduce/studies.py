@@ -172,6 +172,26 @@ def _force_csv(ctx: Context, name: str, run: RunData, theories: dict[str, np.nda
     return p
 
 
+def wetted_length(snap, alpha: float, dx: float) -> float:
+    """Wetted length [m] along a plate in a snapshot: the furthest point, measured from the trailing edge
+    (the lowest body point) along the plate, of the water within 1.5 dx of a body particle."""
+    from scipy.spatial import cKDTree
+
+    body = snap.kind == 2
+    fluid = snap.kind == 0
+    if not (np.any(body) and np.any(fluid)):
+        return math.nan
+    bx, by = snap.x[body], snap.y[body]
+    tree = cKDTree(np.column_stack([bx, by]))
+    d, _ = tree.query(np.column_stack([snap.x[fluid], snap.y[fluid]]), distance_upper_bound=1.5 * dx)
+    near = np.isfinite(d)
+    if not np.any(near):
+        return 0.0
+    i0 = int(np.argmin(by))
+    s = (snap.x[fluid][near] - bx[i0]) * math.cos(alpha) + (snap.y[fluid][near] - by[i0]) * math.sin(alpha)
+    return float(np.max(s))
+
+
 # ------------------------------------------------------------------------------------------------ study 1
 def added_mass(ctx: Context, sec: Section) -> None:
     run = ctx.data(wedge_spec(30.0, ctx.mode), sec)
@@ -352,7 +372,18 @@ def calpha(ctx: Context, sec: Section) -> None:
     sec.add(*_table(["alpha [deg]", "C_alpha, our SPH", "paper, Table 1", "paper, Eq. 10",
                      "ours vs paper", "verdict", "fit window [m]", "rms residual / F"], rows))
     sec.add(f"Our log fit of the same form as Eq. 10: **C_alpha = {_f(a_fit, '.4f')} {b_fit:+.4f} ln(alpha)** "
-            f"against the paper's 1.3561 - 0.206 ln(alpha).", "", f"![C_alpha]({ctx.rel(fig)})", "")
+            f"against the paper's 1.3561 - 0.206 ln(alpha). The paper fitted Eq. 10 to 15, 30 and 45 deg only: "
+            f"at the other angles it is an extrapolation.", "")
+    big = ctx.outcomes.get(plate_spec(30.0, ctx.mode, big=True).dirname)
+    if big is not None and big.ok and 30.0 in ctx.mode.angles:
+        c_big = plate_result(RunData(plate_spec(30.0, ctx.mode, big=True), big.run_dir)).c_alpha
+        c_here = float(c[list(alpha).index(30.0)])
+        sec.metrics["c_alpha_30_larger_domain"] = c_big
+        sec.add(f"Confinement (see the resolution study): in the larger domain ({', '.join(ctx.mode.big_domain)}) "
+                f"C_alpha(30 deg) is {_f(c_big)} instead of {_f(c_here)} ({_pct(c_big / c_here - 1.0)}); "
+                f"the paper's value is {C_ALPHA_TABLE[30.0]:.3f}. Measured at 30 deg only, the same bias probably "
+                f"lifts the other angles' values above.", "")
+    sec.add(f"![C_alpha]({ctx.rel(fig)})", "")
 
 
 def _resolution_uncertainty(ctx: Context) -> dict[float, float]:
@@ -437,7 +468,8 @@ def equivalence(ctx: Context, sec: Section) -> None:
         vn = vx * math.sin(alpha) + vy * math.cos(alpha)  # Eq. 13
         v0 = vn / math.cos(alpha)  # Eq. 12
         if run is None:
-            rows.append([f"{vx:g}", f"{vy:g}", f"{vn:.2f} ({vn_p})", f"{v0:.2f} ({v0_p})", "failed", "", ""])
+            rows.append([f"{vx:g}", f"{vy:g}", f"{vx / vy:.1f}", f"{vn:.2f} ({vn_p})", f"{v0:.2f} ({v0_p})",
+                         "failed", "", ""])
             continue
         r = plate_result(run)
         m = next(markers)
@@ -446,7 +478,7 @@ def equivalence(ctx: Context, sec: Section) -> None:
                             run.fy / an.slope_unit(v0, alpha, float(run.case.water.density)), m, 1.5))
         ceff.append(r.c_alpha)
         slopes.append(r.fit.slope if r.fit else math.nan)
-        rows.append([f"{vx:g}", f"{vy:g}", f"{vn:.2f} ({vn_p})", f"{v0:.2f} ({v0_p})",
+        rows.append([f"{vx:g}", f"{vy:g}", f"{vx / vy:.1f}", f"{vn:.2f} ({vn_p})", f"{v0:.2f} ({v0_p})",
                      f"{_f(r.c_alpha)} +- {_f(r.c_unc)}", _pct(r.eq10_mean), _pct(r.eq10_lsq)])
         csv_rows.append((vx, vy, vn, v0, vn_p, v0_p, r.c_alpha, r.c_unc, r.eq10_mean, r.eq10_lsq))
     if csv_rows:
@@ -472,7 +504,8 @@ def equivalence(ctx: Context, sec: Section) -> None:
                 f"C_alpha y. The slopes of the raw forces spread by {100 * cv_s:.1f} % (coefficient of "
                 f"variation); the effective C_alpha by **{100 * cv_c:.1f} %**: that is how well the normal speed "
                 f"collapses the forces in our SPH.", "")
-    sec.add(*_table(["Vx0 [m/s]", "Vy0 [m/s]", "Vn [m/s] (paper)", "V0 [m/s] (paper)", "effective C_alpha",
+    sec.add(*_table(["Vx0 [m/s]", "Vy0 [m/s]", "Vx0 / Vy0", "Vn [m/s] (paper)", "V0 [m/s] (paper)",
+                     "effective C_alpha",
                      "Eq. 14 mean rel. diff.", "Eq. 14 least-squares diff."], rows))
     if collapse is not None:
         sec.add(f"![Table 2 collapse]({ctx.rel(collapse)})", "")
@@ -498,14 +531,33 @@ def guided(ctx: Context, sec: Section) -> None:
                              f"{snap.time * 1e3:.1f} ms", what="speed", window=(cx - 0.9, cx + 0.7, -0.3, 0.4))
         sec.figures.append(fsnap)
     excl = int(run.summary.get("excluded_particles", 0) or 0)
+    left = int(run.summary.get("left_tank_particles", 0) or 0)
+    if snap is not None:
+        y_end = float(run.case.motion.vy) * snap.time + float(run.case.body.start_depth)
+        wl = wetted_length(snap, run.alpha, run.dx)
+        wagner = 0.5 * math.pi * y_end / math.sin(run.alpha)
+        sec.metrics.update(wetted_length=wl, wetted_length_wagner=wagner)
+        sec.add(f"At the last snapshot (depth {y_end:.3f} m) the water wets {wl:.3f} m of the "
+                f"{float(run.case.body.length):g} m plate, against Wagner's (pi/2) y / sin(alpha) = {wagner:.3f} m "
+                f"of the equivalent vertical impact on which Eq. 14 and our fit window rest: the water piles up "
+                f"ahead of a plate that travels {float(run.case.motion.vx) / float(run.case.motion.vy):.0f} times "
+                f"faster than it sinks.", "")
     sec.metrics.update(eq14_mean=r.eq10_mean, eq14_lsq=r.eq10_lsq, c_eff=r.c_alpha)
     sec.csvs.append(_force_csv(ctx, "force_guided", run, {"Eq. 14 Eq. 10 C_alpha": _eq14(run, run.depth)}))
     sec.add(f"The plate travels {float(run.case.motion.vx) * float(run.time[-1]):.2f} m forward while it sinks "
             f"{float(run.depth[-1]):.2f} m. Over the linear range the force gives an effective C_alpha = "
             f"{_f(r.c_alpha)} +- {_f(r.c_unc)}; against Eq. 14 with Eq. 10's C_alpha the difference is "
             f"{_pct(r.eq10_mean)} (mean) and {_pct(r.eq10_lsq)} (least squares). "
-            f"{excl} spray particles were excluded below half the water density "
-            f"({excl / max(int(run.summary.get('n_fluid', 1)), 1):.3%} of the water).", "")
+            f"{excl} spray particles fell below half the water density and {left} flew over the end walls; "
+            f"both left the simulation ({(excl + left) / max(int(run.summary.get('n_fluid', 1)), 1):.3%} of the "
+            f"water).", "")
+    if math.isfinite(r.eq10_lsq) and abs(r.eq10_lsq) > 0.1:
+        sec.add(f"Reading: Eq. 14 makes the force a function of the normal speed V_n alone. The guided approach, "
+                f"V_x0 / V_y0 = {float(run.case.motion.vx) / float(run.case.motion.vy):.0f}, is the furthest of "
+                f"Table 2 from a vertical impact, and here our SPH departs most from it ({_pct(r.eq10_lsq)}); the "
+                f"equivalence study shows the same trend with V_x0 / V_y0. A likely cause is the speed along the "
+                f"plate, which Eq. 14 leaves out; the confinement of the tank, not measured for the inclined "
+                f"runs in this mode, adds to it.", "")
     sec.add(*(f"![{p.stem}]({ctx.rel(p)})" for p in sec.figures), "")
 
 
@@ -539,7 +591,7 @@ def resolution(ctx: Context, sec: Section) -> None:
         qa, ea = np.array(q), np.array(e)
         series[label] = (np.array(lad), qa, ea)
         ext, order = an.richardson(lad, qa) if len(lad) == 3 else (math.nan, math.nan)
-        change = abs(qa[-1] - qa[-2]) / abs(qa[-1]) if len(lad) >= 2 and np.all(np.isfinite(qa[-2:])) else math.nan
+        change = (qa[-1] - qa[-2]) / abs(qa[-1]) if len(lad) >= 2 and np.all(np.isfinite(qa[-2:])) else math.nan
         rows.append([label, *(f"{_f(v)} +- {_f(u)}" for v, u in zip(qa, ea, strict=True)), _pct(change),
                      _f(order, ".2f"), _f(ext)])
         key = label.split(",")[0].replace(" ", "_").replace("/", "_")
