@@ -96,7 +96,11 @@ def test_wedge_force_against_mlm_and_bounds():
     coeff, *_ = _wedge(0.004)
     ref = float(force_coefficient(BETA))
     assert math.pi / math.tan(BETA) ** 2 < coeff < (math.pi ** 3 / 4) / math.tan(BETA) ** 2
-    assert coeff == pytest.approx(ref, rel=0.05)  # measured: +1.1 % at dx = 0.004 (c0 = 20 V)
+    # measured: +1.1 % at dx = 0.004 (c0 = 20 V). Caution (the reproduction's confinement study): this tank,
+    # 0.3 m deep with 0.3 m of water beside the wedge, confines the flow; in a 1 m / 1 m domain the force is
+    # 10-12 % lower at dx = 0.01 (F/(rho V^3 t) = 13.4 at dx = 0.01 and 14.1 at dx = 0.005, rising with
+    # resolution), so this agreement with the MLM is that of the confined tank, not of open water.
+    assert coeff == pytest.approx(ref, rel=0.05)
 
 
 def test_wedge_pressure_peak_against_zhao_faltinsen():

@@ -183,15 +183,17 @@ def reproduce(out: str | os.PathLike[str], mode: str = "quick", only: list[str] 
         sections.append(sec)
     numerics, differ = _numerics(outcomes)
     wall = time.perf_counter() - t0
+    sim_wall = sum(float(o.summary().get("wall_time_s") or 0.0) for o in outcomes if o.ok)
     n_fail = sum(o.status == "failed" for o in outcomes)
     n_missing = sum(o.status == "missing" for o in outcomes)
     lines = ["# Reproduction of Kamoulakos, 'Aspects of analysis and simulation of a flaperon ditching "
              "scenario', Sections IV-VI", "",
              f"ditchsim {__version__}, `ditchsim reproduce --{m.name}" + (f" --dx {m.dx:g}" if dx else "")
-             + (f" --only {','.join(names)}" if only else "") + f"`, {_dt.date.today().isoformat()}; "
+             + (f" --only {','.join(names)}" if only else "") + ("" if simulate else " --report-only")
+             + f"`, {_dt.date.today().isoformat()}; "
              f"{len(outcomes)} runs ({sum(o.status == 'reused' for o in outcomes)} reused, {n_fail} failed"
-             + (f", {n_missing} not run yet" if n_missing else "") + "), "
-             f"{wall:.0f} s.", "",
+             + (f", {n_missing} not run yet" if n_missing else "") + "); the runs took "
+             f"{sim_wall:.0f} s of wall-clock time on this machine, this command {wall:.0f} s.", "",
              "Every figure of the paper's Sections IV-VI redrawn from our own SPH beside the closed-form "
              "theory, with the paper's fitted coefficients next to ours. Differences are SPH minus "
              "reference, over the reference.", ""]
