@@ -563,7 +563,8 @@ def guided(ctx: Context, sec: Section) -> None:
 
 # ------------------------------------------------------------------------------------------------ study 7
 def resolution(ctx: Context, sec: Section) -> None:
-    lad = ctx.mode.ladder
+    m = ctx.mode
+    lad = m.ladder
     cases: dict[str, Callable[[float], RunSpec]] = {
         "plate 15 deg, C_alpha": lambda h: plate_spec(15.0, ctx.mode, h),
         "plate 30 deg, C_alpha": lambda h: plate_spec(30.0, ctx.mode, h),
@@ -599,7 +600,6 @@ def resolution(ctx: Context, sec: Section) -> None:
         for h, v, u in zip(lad, qa, ea, strict=True):
             csv_rows.append((len(csv_rows), h, v, u))
     conf_rows = []
-    m = ctx.mode
     for label, make, metric in (("wedge 30 deg, slope / Eq. 8", lambda big: wedge_spec(30.0, m, big=big), "wedge"),
                                 ("plate 30 deg, C_alpha", lambda big: plate_spec(30.0, m, big=big), "plate")):
         vals = []
@@ -629,6 +629,12 @@ def resolution(ctx: Context, sec: Section) -> None:
             f"spacings converge monotonically.", "")
     sec.add(*_table(["quantity", *(f"dx = {h:g} m" for h in lad), "change, finest pair", "observed order",
                      "extrapolated"], rows))
+    changes = [v for k, v in sec.metrics.items() if k.endswith("_finest_change") and math.isfinite(v)]
+    if changes:
+        worst = max(changes, key=abs)
+        sec.metrics["largest_finest_change"] = worst
+        sec.add(f"Halving dx from {lad[-2]:g} to {lad[-1]:g} m changes these quantities by at most "
+                f"{_pct(worst)}; the studies above run at dx = {m.dx:g} m.", "")
     sec.add(f"![resolution]({ctx.rel(fig)})", "")
     here = (", ".join(m.domain) if m.domain else
             "the bundled tanks: 0.5 m of water, about 0.3 m of water beyond the body")
