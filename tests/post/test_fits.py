@@ -68,6 +68,11 @@ def test_log_law_fit_recovers_eq10():
     alpha = np.array([10.0, 15.0, 30.0, 45.0, 60.0])
     a, b = an.fit_log_law(alpha, c_alpha_fit(alpha))
     assert (a, b) == (pytest.approx(1.3561), pytest.approx(-0.206))
+    # weights: a point with a huge uncertainty barely moves the weighted fit
+    c = c_alpha_fit(alpha)
+    c[0] += 0.5
+    a_w, b_w = an.fit_log_law(alpha, c, np.array([1e3, 1.0, 1.0, 1.0, 1.0]))
+    assert (a_w, b_w) == (pytest.approx(1.3561, abs=1e-5), pytest.approx(-0.206, abs=1e-5))
 
 
 def test_richardson_on_a_second_order_sequence_and_refusal_when_oscillating():

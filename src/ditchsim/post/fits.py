@@ -132,14 +132,20 @@ def relative_difference(depth, force, theory, y_lo: float, y_hi: float) -> tuple
     return mean, r - 1.0
 
 
-def fit_log_law(alpha_deg, c) -> tuple[float, float]:
-    """(a, b) of C_alpha = a + b ln(alpha in degrees) by least squares (the form of the paper's Eq. 10)."""
+def fit_log_law(alpha_deg, c, err=None) -> tuple[float, float]:
+    """(a, b) of C_alpha = a + b ln(alpha in degrees) by least squares (the form of the paper's Eq. 10),
+    weighted by 1 / err^2 when the uncertainties ``err`` are given."""
     x = np.log(np.asarray(alpha_deg, dtype=float))
     y = np.asarray(c, dtype=float)
     ok = np.isfinite(y)
+    w = None
+    if err is not None:
+        e = np.asarray(err, dtype=float)
+        ok &= np.isfinite(e) & (e > 0.0)
+        w = 1.0 / e[ok]
     if ok.sum() < 2:
         return math.nan, math.nan
-    b, a = np.polyfit(x[ok], y[ok], 1)
+    b, a = np.polyfit(x[ok], y[ok], 1, w=w)
     return float(a), float(b)
 
 

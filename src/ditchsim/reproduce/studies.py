@@ -341,7 +341,7 @@ def calpha(ctx: Context, sec: Section) -> None:
     alpha = np.array([float(r.run.case.body.alpha_deg) for r in results])
     c = np.array([r.c_alpha for r in results])
     u = np.array([math.hypot(r.c_unc, res_unc.get(float(a), 0.0)) for r, a in zip(results, alpha, strict=True)])
-    a_fit, b_fit = an.fit_log_law(alpha, c)
+    a_fit, b_fit = an.fit_log_law(alpha, c, u)  # weighted by 1 / u^2
     rows = []
     for r, a, ci, ui in zip(results, alpha, c, u, strict=True):
         paper = C_ALPHA_TABLE.get(round(float(a), 6), math.nan)
@@ -371,9 +371,10 @@ def calpha(ctx: Context, sec: Section) -> None:
             f"'agrees' means within twice the combined uncertainty.", "")
     sec.add(*_table(["alpha [deg]", "C_alpha, our SPH", "paper, Table 1", "paper, Eq. 10",
                      "ours vs paper", "verdict", "fit window [m]", "rms residual / F"], rows))
-    sec.add(f"Our log fit of the same form as Eq. 10: **C_alpha = {_f(a_fit, '.4f')} {b_fit:+.4f} ln(alpha)** "
-            f"against the paper's 1.3561 - 0.206 ln(alpha). The paper fitted Eq. 10 to 15, 30 and 45 deg only: "
-            f"at the other angles it is an extrapolation.", "")
+    sec.add(f"Our log fit of the same form as Eq. 10, weighted by the uncertainties: "
+            f"**C_alpha = {_f(a_fit, '.4f')} {b_fit:+.4f} ln(alpha)** against the paper's 1.3561 - 0.206 "
+            f"ln(alpha). The paper fitted Eq. 10 to 15, 30 and 45 deg only: at the other angles it is an "
+            f"extrapolation.", "")
     big = ctx.outcomes.get(plate_spec(30.0, ctx.mode, big=True).dirname)
     if big is not None and big.ok and 30.0 in ctx.mode.angles:
         c_big = plate_result(RunData(plate_spec(30.0, ctx.mode, big=True), big.run_dir)).c_alpha
