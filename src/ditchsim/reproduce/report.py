@@ -99,6 +99,10 @@ def _numerics(outcomes: list[Outcome]) -> tuple[dict[str, object], list[str]]:
     return shared, differ
 
 
+_BUNDLED_DOMAIN = ("the bundled tanks: 0.5 m of water, about 0.3 m beyond the body (one more body length ahead "
+                   "of a travelling one)")
+
+
 def _setup_lines(mode: Mode, numerics: dict[str, object], differ: list[str]) -> list[str]:
     lines = ["## Numerical set-up (one for every study)", ""]
     if differ:
@@ -110,6 +114,7 @@ def _setup_lines(mode: Mode, numerics: dict[str, object], differ: list[str]) -> 
               f"pressure) |",
               f"| particle spacing dx | {mode.dx:g} m for every study; resolution ladder "
               f"{', '.join(f'{h:g}' for h in mode.ladder)} m |",
+              f"| domain | {', '.join(mode.domain) if mode.domain else _BUNDLED_DOMAIN} |",
               "| spray | fluid particles below 0.5 rho0, or flown over the side walls, leave the simulation "
               "(counted in each run's summary.json) |",
               f"| linear range of a fit | from where Wagner's wetted length (pi/2) y / sin(alpha) spans "

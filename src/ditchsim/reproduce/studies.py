@@ -252,6 +252,15 @@ def added_mass(ctx: Context, sec: Section) -> None:
                 f"chose sqrt(pi/2) as a visual compromise (its Fig. 5), and this number puts that choice on a "
                 f"scale.", "")
     sec.metrics["k_modified_over_sph"] = 1.2533 / k_imp if math.isfinite(k_imp) else math.nan
+    big = ctx.outcomes.get(wedge_spec(30.0, ctx.mode, big=True).dirname)
+    if big is not None and big.ok:
+        rb = RunData(wedge_spec(30.0, ctx.mode, big=True), big.run_dir)
+        up = rb.time <= snap.time * (1.0 + 1e-12)
+        m_b = an.added_mass_from_impulse(np.concatenate([[0.0], rb.time[up]]), np.concatenate([[0.0], rb.fy[up]]), v)
+        k_b = math.sqrt(2.0 * m_b / (rho * math.pi)) / x_half if m_b > 0.0 else math.nan
+        sec.metrics["k_impulse_larger_domain"] = k_b
+        sec.add(f"In the larger domain of the confinement check ({', '.join(ctx.mode.big_domain)}) the same "
+                f"impulse gives k = {_f(k_b)}: the tank of this study adds water to the added mass.", "")
 
 
 # ------------------------------------------------------------------------------------------------ study 2
