@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ditchsim.io.csv import write_csv
+from ditchsim.io.rundir import RunDir
 from ditchsim.post import fits as an
 from ditchsim.post.figures import (
     Curve,
@@ -132,7 +133,20 @@ class PlateResult:
 
 
 def plate_result(run: RunData) -> PlateResult:
-    """Fit F = k y over the linear range of ``run``; C_alpha = k / ((pi/2)^2 rho V0^2 cot^2 alpha)."""
+    """Fit F = k y over the linear range of ``run``; C_alpha = k / ((pi/2)^2 rho V0^2 cot^2 alpha).
+
+    Several studies read the same run: the fit is made once per run directory and its forces.csv.
+    """
+    key = (str(run.path), RunDir(run.path).forces.stat().st_mtime_ns)
+    if key not in _FITS:
+        _FITS[key] = _plate_result(run)
+    return _FITS[key]
+
+
+_FITS: dict[tuple[str, int], PlateResult] = {}
+
+
+def _plate_result(run: RunData) -> PlateResult:
     rho = float(run.case.water.density)
     win = an.linear_window(run.alpha, run.face_length, float(np.max(run.depth, initial=0.0)), run.dx)
     if win[1] <= win[0]:
@@ -193,6 +207,17 @@ def wetted_length(snap, alpha: float, dx: float) -> float:
 
 
 # ------------------------------------------------------------------------------------------------ study 1
+def _k_impulse(run: RunData, t_end: float, x_half: float) -> tuple[float, float]:
+    """(m_a [kg/m], k = r / x): the added mass of the impulse up to ``t_end`` and the radius of its
+    semicircle, m_a = rho pi (k x)^2 / 2, over von Karman's half width ``x_half``."""
+    upto = run.time <= t_end * (1.0 + 1e-12)
+    v = float(run.case.motion.vy)
+    m_a = an.added_mass_from_impulse(np.concatenate([[0.0], run.time[upto]]), np.concatenate([[0.0], run.fy[upto]]),
+                                     v)
+    rho = float(run.case.water.density)
+    return m_a, (math.sqrt(2.0 * m_a / (rho * math.pi)) / x_half if m_a > 0.0 else math.nan)
+
+
 def added_mass(ctx: Context, sec: Section) -> None:
     run = ctx.data(wedge_spec(30.0, ctx.mode), sec)
     if run is None:
@@ -209,10 +234,7 @@ def added_mass(ctx: Context, sec: Section) -> None:
     keel_x = float(snap.x[body][np.argmin(snap.y[body])])
     fluid = snap.kind == 0
     rho = float(run.case.water.density)
-    upto = run.time <= snap.time * (1.0 + 1e-12)
-    m_a = an.added_mass_from_impulse(np.concatenate([[0.0], run.time[upto]]),
-                                     np.concatenate([[0.0], run.fy[upto]]), v)
-    k_imp = math.sqrt(2.0 * m_a / (rho * math.pi)) / x_half if m_a > 0.0 else math.nan
+    m_a, k_imp = _k_impulse(run, snap.time, x_half)
     res = plate_result(run)
     k_force = (math.sqrt(res.fit.slope / (rho * math.pi * v * v / math.tan(beta) ** 2))
                if res.fit is not None and res.fit.slope > 0.0 else math.nan)
@@ -254,10 +276,7 @@ def added_mass(ctx: Context, sec: Section) -> None:
     sec.metrics["k_modified_over_sph"] = 1.2533 / k_imp if math.isfinite(k_imp) else math.nan
     big = ctx.outcomes.get(wedge_spec(30.0, ctx.mode, big=True).dirname)
     if big is not None and big.ok:
-        rb = RunData(wedge_spec(30.0, ctx.mode, big=True), big.run_dir)
-        up = rb.time <= snap.time * (1.0 + 1e-12)
-        m_b = an.added_mass_from_impulse(np.concatenate([[0.0], rb.time[up]]), np.concatenate([[0.0], rb.fy[up]]), v)
-        k_b = math.sqrt(2.0 * m_b / (rho * math.pi)) / x_half if m_b > 0.0 else math.nan
+        _, k_b = _k_impulse(RunData(wedge_spec(30.0, ctx.mode, big=True), big.run_dir), snap.time, x_half)
         sec.metrics["k_impulse_larger_domain"] = k_b
         sec.add(f"In the larger domain of the confinement check ({', '.join(ctx.mode.big_domain)}) the same "
                 f"impulse gives k = {_f(k_b)}: the tank of this study adds water to the added mass.", "")
@@ -572,6 +591,19 @@ def guided(ctx: Context, sec: Section) -> None:
 
 
 # ------------------------------------------------------------------------------------------------ study 7
+def _quantity(run: RunData | None) -> tuple[float, float]:
+    """What the resolution study follows, with its uncertainty: C_alpha for a plate (effective C_alpha when
+    it travels), the SPH slope over Eq. 8's for a wedge; NaN for a missing run."""
+    if run is None:
+        return math.nan, math.nan
+    r = plate_result(run)
+    if run.case.body.shape != "wedge":
+        return r.c_alpha, r.c_unc
+    if r.fit is None:
+        return math.nan, math.nan
+    ref = float(_wedge_theories(run, np.array([1.0]))["modified von Karman, Eq. 8"][0])
+    return r.fit.slope / ref, r.fit.uncertainty / ref
+
 def resolution(ctx: Context, sec: Section) -> None:
     m = ctx.mode
     lad = m.ladder
@@ -586,19 +618,9 @@ def resolution(ctx: Context, sec: Section) -> None:
     for label, make in cases.items():
         q, e = [], []
         for h in lad:
-            run = ctx.data(make(h), sec)
-            if run is None:
-                q.append(math.nan)
-                e.append(math.nan)
-                continue
-            r = plate_result(run)
-            if run.case.body.shape == "wedge":
-                ref = _wedge_theories(run, np.array([1.0]))["modified von Karman, Eq. 8"][0]
-                q.append(r.fit.slope / ref if r.fit else math.nan)
-                e.append(r.fit.uncertainty / ref if r.fit else math.nan)
-            else:
-                q.append(r.c_alpha)
-                e.append(r.c_unc)
+            v, u = _quantity(ctx.data(make(h), sec))
+            q.append(v)
+            e.append(u)
         qa, ea = np.array(q), np.array(e)
         series[label] = (np.array(lad), qa, ea)
         ext, order = an.richardson(lad, qa) if len(lad) == 3 else (math.nan, math.nan)
@@ -612,18 +634,7 @@ def resolution(ctx: Context, sec: Section) -> None:
     conf_rows = []
     for label, make, metric in (("wedge 30 deg, slope / Eq. 8", lambda big: wedge_spec(30.0, m, big=big), "wedge"),
                                 ("plate 30 deg, C_alpha", lambda big: plate_spec(30.0, m, big=big), "plate")):
-        vals = []
-        for big in (False, True):
-            run = ctx.data(make(big), sec)
-            if run is None:
-                vals.append((math.nan, math.nan))
-                continue
-            r = plate_result(run)
-            if run.case.body.shape == "wedge":
-                ref = _wedge_theories(run, np.array([1.0]))["modified von Karman, Eq. 8"][0]
-                vals.append((r.fit.slope / ref if r.fit else math.nan, r.fit.uncertainty / ref if r.fit else math.nan))
-            else:
-                vals.append((r.c_alpha, r.c_unc))
+        vals = [_quantity(ctx.data(make(big), sec)) for big in (False, True)]
         change = vals[1][0] / vals[0][0] - 1.0 if all(math.isfinite(v[0]) for v in vals) else math.nan
         sec.metrics[f"confinement_{metric}"] = change
         conf_rows.append([label, *(f"{_f(v)} +- {_f(u)}" for v, u in vals), _pct(change)])
