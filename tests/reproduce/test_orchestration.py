@@ -89,3 +89,12 @@ def test_bad_reproduce_input_is_one_line_exit_2(args, key, capsys, tmp_path, mon
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and key in err[0]
+
+
+def test_list_names_every_study_with_its_runs(capsys):
+    from ditchsim.reproduce.plan import STUDIES
+
+    main(["reproduce", "--list"])
+    out = capsys.readouterr().out.splitlines()
+    assert [line.split()[0] for line in out] == [st.name for st in STUDIES]
+    assert "Table 1, Eq. 10" in out[2] and " 6 runs" in out[2]

@@ -33,6 +33,8 @@ def register(app: typer.Typer) -> None:
             show_default=False)] = None,
         retry_failed: Annotated[bool, typer.Option("--retry-failed",
                                                    help="Run again the runs that failed before.")] = False,
+        list_: Annotated[bool, typer.Option(
+            "--list", help="List the studies (name, paper figures, runs in the chosen mode) and exit.")] = False,
         report_only: Annotated[bool, typer.Option(
             "--report-only", help="Simulate nothing: write the report from the runs already complete.")] = False,
         no_progress: Annotated[bool, typer.Option("--no-progress", help="No progress bars.")] = False,
@@ -43,6 +45,15 @@ def register(app: typer.Typer) -> None:
         if quick and full:
             raise InputError("--quick and --full exclude each other: give one (default --quick)")
         mode = "full" if full else "quick"
+        if list_:
+            from ditchsim.reproduce.plan import STUDIES, runs_for
+            from ditchsim.reproduce.report import resolve_mode
+
+            m = resolve_mode(mode, dx)
+            for st in STUDIES:
+                runs = runs_for(st.name, m)
+                typer.echo(f"{st.name:<12} {st.paper:<28} {len(runs):>3} runs  {st.title}")
+            return
         res = reproduce(out or Path(f"reproduction-{mode}"), mode, only, dx, progress=not no_progress,
                         retry_failed=retry_failed, simulate=not report_only)
         typer.echo(f"report: {res.report}")
