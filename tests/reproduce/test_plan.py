@@ -12,11 +12,23 @@ from ditchsim.reproduce.plan import MODES, TABLE2, runs_for, study_names
 from ditchsim.reproduce.report import resolve_mode, resolve_studies
 
 ALL_SPECS = {s.dirname: s for m in MODES.values() for n in study_names() for s in runs_for(n, m)}
+STUDY_SPECS = {s.dirname: s for m in MODES.values() for n in study_names() if n != "resolution"
+               for s in runs_for(n, m)}
+
+
+def test_only_the_sound_speed_check_changes_a_numerical_parameter():
+    from ditchsim.reproduce.plan import C0_CHECK
+
+    for spec in ALL_SPECS.values():
+        load_case(spec.case, list(spec.all_overrides))  # every run, checks included, is a valid case
+        numeric = [o for o in spec.overrides if o.startswith(("numerics.", "water.sound_speed"))]
+        assert numeric in ([], [C0_CHECK]), spec.dirname
+        assert not numeric or spec.dirname not in STUDY_SPECS
 
 
 def test_every_run_is_a_valid_bundled_case_with_one_numerical_setup():
     ref = None
-    for spec in ALL_SPECS.values():
+    for spec in STUDY_SPECS.values():
         case = load_case(spec.case, list(spec.all_overrides))  # what `spec.command` runs
         assert case.numerics.dx == spec.dx
         setup = case.numerics.model_dump(exclude={"dx"})
@@ -24,7 +36,6 @@ def test_every_run_is_a_valid_bundled_case_with_one_numerical_setup():
         setup["gravity"] = case.physics.gravity
         ref = ref or setup
         assert setup == ref, spec.dirname
-        assert not any(o.startswith(("numerics.", "water.sound_speed")) for o in spec.overrides), spec.dirname
 
 
 def test_table2_runs_have_the_papers_speeds_and_eq13_normal_speed():

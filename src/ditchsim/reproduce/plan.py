@@ -107,6 +107,16 @@ def wedge_spec(deadrise: float, mode: Mode, dx: float | None = None, big: bool =
     return RunSpec(f"wedge_a{deadrise:g}", "wedge30", over, mode.dx if dx is None else dx, **_domain(mode, big))
 
 
+#: the resolution study's sound-speed check: c0 twice the rule's (the only numerical override anywhere)
+C0_CHECK = "numerics.c0_factor=20"
+
+
+def c0_check_spec(spec: RunSpec) -> RunSpec:
+    """``spec`` with twice the rule's c0 (Mach number halved), for the sound-speed check."""
+    return RunSpec(f"{spec.key}_c0x2", spec.case, (*spec.overrides, C0_CHECK), spec.dx, spec.domain,
+                   spec.domain_tag)
+
+
 def table2_spec(row: int, mode: Mode, dx: float | None = None) -> RunSpec:
     vx, vy, _, _, case, over = TABLE2[row]
     return RunSpec(f"plate30_vx{vx:g}_vy{vy:g}", case, over, mode.dx if dx is None else dx, **_domain(mode, False))
@@ -160,5 +170,6 @@ def runs_for(study: str, mode: Mode) -> list[RunSpec]:
         for h in mode.ladder:
             out += [plate_spec(15.0, mode, h), plate_spec(30.0, mode, h), plate_spec(45.0, mode, h),
                     wedge_spec(30.0, mode, h), table2_spec(0, mode, h)]
-        return out + [wedge_spec(30.0, mode, big=True), plate_spec(30.0, mode, big=True)]
+        return out + [wedge_spec(30.0, mode, big=True), plate_spec(30.0, mode, big=True),
+                      c0_check_spec(wedge_spec(30.0, mode)), c0_check_spec(plate_spec(30.0, mode))]
     raise KeyError(study)

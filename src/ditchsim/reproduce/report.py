@@ -88,8 +88,8 @@ def _numerics(outcomes: list[Outcome]) -> tuple[dict[str, object], list[str]]:
 
     values: dict[str, set] = {k: set() for k in (*NUMERICS_KEYS, "sound_speed")}
     for o in outcomes:
-        if not o.ok:
-            continue
+        if not o.ok or any(v.startswith("numerics.") for v in o.spec.overrides):
+            continue  # the resolution study's sound-speed check changes c0 on purpose
         case = RunData(o.spec, o.run_dir).case
         for k in NUMERICS_KEYS:
             values[k].add(str(getattr(case.numerics, k)))
@@ -121,7 +121,8 @@ def _setup_lines(mode: Mode, numerics: dict[str, object], differ: list[str]) -> 
               f"{an.MIN_WETTED_DX:g} dx (and at least {an.MIN_START_FRACTION:g} of the end) to "
               f"{an.EDGE_MARGIN:g} of the depth at which it reaches the chord, or the end of the run |", ""]
     lines += ["Gravity is off in every study (first impact: the Froude numbers are above 30), as in the "
-              "bundled cases. Nothing is tuned per case: only the body angle, the speeds and dx change.", ""]
+              "bundled cases. Nothing is tuned per case: only the body angle, the speeds and dx change (and, in "
+              "the resolution study's sound-speed check alone, c0).", ""]
     return lines
 
 

@@ -31,6 +31,7 @@ from ditchsim.reproduce.plan import (
     TABLE2,
     Mode,
     RunSpec,
+    c0_check_spec,
     equivalent_spec,
     plate_spec,
     runs_for,
@@ -638,6 +639,13 @@ def resolution(ctx: Context, sec: Section) -> None:
         change = vals[1][0] / vals[0][0] - 1.0 if all(math.isfinite(v[0]) for v in vals) else math.nan
         sec.metrics[f"confinement_{metric}"] = change
         conf_rows.append([label, *(f"{_f(v)} +- {_f(u)}" for v, u in vals), _pct(change)])
+    mach_rows = []
+    for label, spec, metric in (("wedge 30 deg, slope / Eq. 8", wedge_spec(30.0, m), "wedge"),
+                                ("plate 30 deg, C_alpha", plate_spec(30.0, m), "plate")):
+        vals = [_quantity(ctx.data(sp, sec)) for sp in (spec, c0_check_spec(spec))]
+        change = vals[1][0] / vals[0][0] - 1.0 if all(math.isfinite(v[0]) for v in vals) else math.nan
+        sec.metrics[f"c0x2_{metric}"] = change
+        mach_rows.append([label, *(f"{_f(v)} +- {_f(u)}" for v, u in vals), _pct(change)])
     p = ctx.csv("resolution")
     write_csv(p, ["row [-]", "dx [m]", "value [-]", "uncertainty [-]"], csv_rows)
     sec.csvs.append(p)
@@ -663,6 +671,10 @@ def resolution(ctx: Context, sec: Section) -> None:
             f"body more (the displaced water must rise everywhere). Domain of the studies above: {here}; "
             f"larger domain: {', '.join(m.big_domain)}, both at dx = {m.dx:g} m:", "")
     sec.add(*_table(["quantity", "domain of the studies", "larger domain", "change"], conf_rows))
+    sec.add(f"**Sound speed.** Weakly-compressible SPH sets c0 by a rule (here 10 x Wagner's spray-root speed); "
+            f"twice that c0 halves every Mach number. Same domain and dx = {m.dx:g} m (this is the one check in "
+            f"the report that changes a numerical parameter):", "")
+    sec.add(*_table(["quantity", "c0 of the rule", "2 x c0", "change"], mach_rows))
 
 
 STUDY_FUNCTIONS: dict[str, Callable[[Context, Section], None]] = {
