@@ -135,8 +135,6 @@ class Simulation:
         d = layout.domain
         # excluded particles rest here: far outside the domain, beyond every kernel support
         self._park = (d[0] - 1.0e3 * max(d[2] - d[0], d[3] - d[1]), d[1])
-        self.n_excluded = 0  # fluid particles taken out below the density bound
-        self.n_left = 0  # fluid particles that flew over the side walls
         self.grid = neighbours.CellGrid.covering(d[0], d[1], d[2], d[3], scheme.h)  # reach-2 cells
         self.cells = neighbours.CellList(self.grid, n)
         self.n_fluid, self.n_wall, self.n_body = nf, nw, nb
@@ -289,11 +287,8 @@ class Simulation:
         self._continuity()
         integrator.drift_density(self.rho, self.drho, self.kind, dt, self._rho_min)
         lay = self.layout
-        n_rho, n_left = integrator.exclude_spray(self.rho, self.kind, self.x, self.y, self.vx, self.vy,
-                                                 DENSITY_BOUNDS[0] * self.scheme.rho0, lay.tank_x0, lay.tank_x1,
-                                                 lay.top, *self._park)
-        self.n_excluded += n_rho
-        self.n_left += n_left
+        integrator.exclude_spray(self.rho, self.kind, self.x, self.y, self.vx, self.vy,
+                                 DENSITY_BOUNDS[0] * self.scheme.rho0, lay.tank_x0, lay.tank_x1, lay.top, *self._park)
         self._momentum()
         integrator.kick(self.vx, self.vy, self.ax, self.ay, self.kind, half)
         if m is not None and not isinstance(m, FreeDrop):
@@ -345,6 +340,16 @@ class Simulation:
                 "velocity": np.column_stack([self.vx[o], self.vy[o]]),
                 "pressure": self.p[o].copy(), "density": self.rho[o].copy(),
                 "kind": self.kind[o].astype(np.int32)}
+
+    @property
+    def n_excluded(self) -> int:
+        """Fluid particles taken out of the simulation below the density bound (kind 3)."""
+        return int(np.count_nonzero(self.kind == EXCLUDED_DENSITY))
+
+    @property
+    def n_left(self) -> int:
+        """Fluid particles that flew over the side walls and left the tank (kind 4)."""
+        return int(np.count_nonzero(self.kind == LEFT_TANK))
 
     def fluid_momentum(self) -> np.ndarray:
         """Total momentum of the water per metre of span [kg m/s / m] (diagnostic)."""
@@ -406,8 +411,6 @@ class Simulation:
         for k in _STATE_F8:
             getattr(sim, k)[:] = arrays[k]
         sim.kind[:] = arrays["kind"]
-        sim.n_excluded = int(np.count_nonzero(sim.kind == EXCLUDED_DENSITY))
-        sim.n_left = int(np.count_nonzero(sim.kind == LEFT_TANK))
         sim.pid[:] = arrays["pid"]
         t, step, dt_next, dt_min, dt_max = (float(v) for v in arrays["scalars"])
         sim.t, sim.step_count, sim.dt_next, sim.dt_min, sim.dt_max = t, int(step), dt_next, dt_min, dt_max
