@@ -98,6 +98,14 @@ class RunDir:
             raise InputError(f"{self.path}: no summary.json, not a ditchsim run directory")
         return json.loads(self.summary.read_text(encoding="utf-8"))
 
+    def read_case(self):
+        """The run's resolved case, validated (a :class:`ditchsim.cases.Case`)."""
+        import tomllib
+
+        from ditchsim.cases import validate_case
+
+        return validate_case(tomllib.loads(self.case_file.read_text(encoding="utf-8")), source=self.case_file.name)
+
     def require_run(self) -> RunDir:
         """Check that this is a run directory (has case.resolved.toml)."""
         if not self.case_file.is_file():

@@ -13,13 +13,12 @@ from __future__ import annotations
 
 import math
 import os
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ditchsim.cases import Case, validate_case
+from ditchsim.cases import Case
 from ditchsim.errors import InputError
 from ditchsim.io.atomic import save_figure
 from ditchsim.io.rundir import RunDir
@@ -62,7 +61,7 @@ def _front(pos: np.ndarray, kind: np.ndarray, x_wall: float, y_floor: float, dx:
 def read_front(run_dir: str | os.PathLike[str]) -> DamBreakFront:
     """The water front of every snapshot of a dam-break run (a case with ``water.column_width`` set)."""
     rd = RunDir(Path(run_dir)).require_run()
-    case = validate_case(tomllib.loads(rd.case_file.read_text(encoding="utf-8")), source=rd.case_file.name)
+    case = rd.read_case()
     if case.body.shape != "none" or not isinstance(case.water.column_width, float):
         raise InputError(f"{rd.path}: not a dam break (needs body.shape = 'none' and a water.column_width)")
     if not rd.pvd.is_file():

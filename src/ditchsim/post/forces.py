@@ -16,13 +16,12 @@ from __future__ import annotations
 
 import math
 import os
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ditchsim.cases import Case, validate_case
+from ditchsim.cases import Case
 from ditchsim.errors import InputError
 from ditchsim.io.atomic import save_figure
 from ditchsim.io.csv import read_csv
@@ -111,7 +110,7 @@ def theory_ratios(fd: ForceDepth) -> dict[str, float]:
 def read_force_depth(run_dir: str | os.PathLike[str]) -> ForceDepth:
     """Read case.resolved.toml and forces.csv of a run and attach the theory curves."""
     rd = RunDir(Path(run_dir)).require_run()
-    case = validate_case(tomllib.loads(rd.case_file.read_text(encoding="utf-8")), source=rd.case_file.name)
+    case = rd.read_case()
     if case.body.shape == "none":
         raise InputError(f"{rd.path}: case {case.case.name!r} has no body (body.shape = 'none'): no forces")
     if not rd.forces.is_file():
@@ -170,7 +169,7 @@ def plot_probes(run_dir: str | os.PathLike[str], out: str | os.PathLike[str] | N
     rd = RunDir(Path(run_dir)).require_run()
     if not rd.probes.is_file():
         return None
-    case = validate_case(tomllib.loads(rd.case_file.read_text(encoding="utf-8")), source=rd.case_file.name)
+    case = rd.read_case()
     table = read_csv(rd.probes)
     names = [c for c in table.columns if c.startswith("p") and c.endswith("[Pa]")]
     if not names or len(table) == 0:

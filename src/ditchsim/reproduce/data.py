@@ -2,16 +2,14 @@
 
 from __future__ import annotations
 
-import json
 import math
-import tomllib
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
-from ditchsim.cases import Case, validate_case
+from ditchsim.cases import Case
 from ditchsim.io.csv import read_csv
 from ditchsim.io.rundir import RunDir
 from ditchsim.io.vtu import read_pvd
@@ -30,12 +28,11 @@ class RunData:
 
     @cached_property
     def case(self) -> Case:
-        rd = RunDir(self.path)
-        return validate_case(tomllib.loads(rd.case_file.read_text(encoding="utf-8")), source=rd.case_file.name)
+        return RunDir(self.path).read_case()
 
     @cached_property
     def summary(self) -> dict:
-        return json.loads(RunDir(self.path).summary.read_text(encoding="utf-8"))
+        return RunDir(self.path).read_summary()
 
     @cached_property
     def _forces(self):

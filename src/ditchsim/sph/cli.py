@@ -38,14 +38,12 @@ def _load(case: str | None, overrides: list[str], resume: Path | None):
 def _plot(run_dir) -> None:
     """Write the run's plots: force against depth beside the theory (printing how they compare) and the
     probe pressures for a body; the water front beside the experiments for a dam break."""
-    import tomllib
 
-    from ditchsim.cases import validate_case
     from ditchsim.io.rundir import RunDir
     from ditchsim.post.forces import plot_force_depth, plot_probes, read_force_depth, theory_ratios
 
     rd = RunDir(Path(run_dir)).require_run()
-    case = validate_case(tomllib.loads(rd.case_file.read_text(encoding="utf-8")), source=rd.case_file.name)
+    case = rd.read_case()
     if case.body.shape == "none":
         if not isinstance(case.water.column_width, float):
             raise InputError(f"{rd.path}: nothing to plot for {case.case.name!r} (no body, no dam break)")
