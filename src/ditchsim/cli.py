@@ -38,15 +38,19 @@ def _root(version: bool = typer.Option(False, "--version", callback=_version, is
 
 
 def _register() -> None:
+    from ditchsim.post import envelope_cli
     from ditchsim.reproduce import cli as reproduce_cli
     from ditchsim.sph import cli as sph_cli
     from ditchsim.structure import cli as structure_cli
+    from ditchsim.sweeps import cli as sweep_cli
     from ditchsim.theory import cli as theory_cli
 
     theory_cli.register(app)
     sph_cli.register(app)
     structure_cli.register(app)
     reproduce_cli.register(app)
+    sweep_cli.register(app)
+    envelope_cli.register(app)
 
 
 _register()
@@ -85,8 +89,8 @@ def main(argv: list[str] | None = None) -> None:
         raise SystemExit(3) from None
     except typer.Exit as exc:
         raise SystemExit(exc.exit_code) from None
-    except typer.Abort:
-        print("ditchsim: aborted", file=sys.stderr)
+    except (typer.Abort, KeyboardInterrupt):
+        print("ditchsim: interrupted (Ctrl-C); the same command continues from the checkpoints", file=sys.stderr)
         raise SystemExit(130) from None
     except Exception as exc:
         # usage errors of the (vendored) click under Typer: unknown command or option, bad option value

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["LinearFit", "added_mass_from_impulse", "c_alpha_from_slope", "circle_shares", "fit_log_law",
+__all__ = ["LinearFit", "added_mass_from_impulse", "c_alpha_from_slope", "circle_shares", "fit_c_alpha", "fit_log_law",
            "fit_through_origin", "linear_window", "relative_difference", "richardson", "slope_unit"]
 
 #: the window ends before Wagner's spray root reaches this fraction of the plate
@@ -113,6 +113,23 @@ def slope_unit(v0: float, alpha: float, rho: float = 1000.0) -> float:
 def c_alpha_from_slope(slope: float, v0: float, alpha: float, rho: float = 1000.0) -> float:
     """C_alpha of Eq. 11 / Eq. 14 that gives the force slope ``slope`` [N/m per m]."""
     return slope / slope_unit(v0, alpha, rho)
+
+
+def fit_c_alpha(depth, force, alpha: float, length: float, v0: float, dx: float,
+                rho: float = 1000.0) -> tuple[LinearFit, float, float]:
+    """C_alpha of Eq. 11 / Eq. 14 fitted over the linear range (:func:`linear_window`) of a force curve.
+
+    ``length``: the wetted face (plate chord); ``v0``: the equivalent vertical speed V_y0 + V_x0 tan(alpha)
+    (Eqs 12-13). Returns (the fit, C_alpha, its standard error). ValueError when the run resolves no
+    linear range or too few rows fall in it.
+    """
+    y = np.asarray(depth, dtype=float)
+    y_lo, y_hi = linear_window(alpha, length, float(np.max(y, initial=0.0)), dx)
+    if y_hi <= y_lo:
+        raise ValueError(f"no linear range resolved at dx = {dx:g} m (window {y_lo:.3f}-{y_hi:.3f} m)")
+    fit = fit_through_origin(y, force, y_lo, y_hi)
+    unit = slope_unit(v0, alpha, rho)
+    return fit, fit.slope / unit, fit.stderr / unit
 
 
 def relative_difference(depth, force, theory, y_lo: float, y_hi: float) -> tuple[float, float]:

@@ -1,5 +1,6 @@
-"""``ditchsim reproduce [--quick | --full] [--out DIR] [--only STUDY ...]``: the paper's 2D studies with our
-SPH, written up in DIR/report.md. Finished runs in DIR/runs are reused; a failed run, or a study whose
+"""``ditchsim reproduce [--quick | --full] [--out DIR] [--only STUDY ...] [--scheduler ADDRESS | --workers N]``:
+the paper's 2D studies with our SPH, written up in DIR/report.md; on a Dask cluster with --scheduler or
+--workers. Finished runs in DIR/runs are reused; a failed run, or a study whose
 analysis raises, is reported, the rest go on, and the command then exits with code 1."""
 
 from __future__ import annotations
@@ -38,6 +39,14 @@ def register(app: typer.Typer) -> None:
         report_only: Annotated[bool, typer.Option(
             "--report-only", help="Simulate nothing: write the report from the runs already complete.")] = False,
         no_progress: Annotated[bool, typer.Option("--no-progress", help="No progress bars.")] = False,
+        scheduler: Annotated[str | None, typer.Option(
+            "--scheduler", help="Run on the Dask cluster of this scheduler (tcp://host:8786, tls://...).",
+            show_default=False)] = None,
+        workers: Annotated[int | None, typer.Option(
+            "--workers", help="Run on a local Dask cluster of N workers (127.0.0.1, one run per worker).",
+            show_default=False)] = None,
+        reuse_any: Annotated[bool, typer.Option(
+            "--reuse-any", help="Reuse finished runs made by other code (the report says which code).")] = False,
     ) -> None:
         """Reproduce the paper's 2D studies (Figs 5-13, Tables 1-2) and write a report with figures and CSV."""
         from ditchsim.reproduce import reproduce
@@ -54,8 +63,13 @@ def register(app: typer.Typer) -> None:
                 runs = runs_for(st.name, m)
                 typer.echo(f"{st.name:<12} {st.paper:<28} {len(runs):>3} runs  {st.title}")
             return
+        if scheduler is not None and workers is not None:
+            raise InputError("--scheduler and --workers exclude each other: a scheduler's cluster has its own workers")
+        if workers is not None and not 1 <= workers <= 256:
+            raise InputError(f"--workers = {workers}: allowed 1 to 256")
+        cluster = {"scheduler": scheduler} if scheduler else ({"workers": workers} if workers else None)
         res = reproduce(out or Path(f"reproduction-{mode}"), mode, only, dx, progress=not no_progress,
-                        retry_failed=retry_failed, simulate=not report_only)
+                        retry_failed=retry_failed, simulate=not report_only, cluster=cluster, reuse_any=reuse_any)
         typer.echo(f"report: {res.report}")
         if res.failed_runs:
             typer.echo(f"{len(res.failed_runs)} runs failed (listed in the report): "

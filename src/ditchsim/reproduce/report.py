@@ -17,6 +17,7 @@ from pathlib import Path
 from ditchsim.errors import InputError, check_range
 from ditchsim.io.atomic import atomic_write_text
 from ditchsim.post import fits as an
+from ditchsim.provenance import code_identity, code_label
 from ditchsim.reproduce.plan import MODES, STUDIES, Mode, study_names
 from ditchsim.reproduce.runner import Outcome, ensure_run
 from ditchsim.reproduce.studies import STUDY_FUNCTIONS, Context, Section, required_runs
@@ -74,18 +75,57 @@ def resolve_studies(only: list[str] | None) -> list[str]:
     return [n for n in names if n in chosen]
 
 
-def _run_all(specs, runs_dir: Path, console, progress: bool, retry_failed: bool,
-             simulate: bool) -> list[Outcome]:
+def _run_all(specs, runs_dir: Path, console, progress: bool, retry_failed: bool, simulate: bool,
+             cluster: dict | None = None, reuse_any: bool = False) -> list[Outcome]:
+    if cluster is not None and simulate:
+        return _run_on_cluster(specs, runs_dir, console, progress, retry_failed, reuse_any, **cluster)
     outcomes = []
     for i, spec in enumerate(specs, 1):
         console.print(f"[{i}/{len(specs)}] {spec.dirname}: {spec.command}")
         o = ensure_run(spec, runs_dir, console=console, progress=progress, retry_failed=retry_failed,
-                       simulate=simulate)
-        tail = f" in {o.wall_s:.1f} s" if o.status in ("ran", "resumed", "rerun") else ""
-        console.print(f"[{i}/{len(specs)}] {spec.dirname}: {o.status}{tail}" + (f" ({o.message})" if o.message
-                                                                                 else ""))
+                       simulate=simulate, reuse_any=reuse_any)
+        _say(console, o, f"[{i}/{len(specs)}]")
         outcomes.append(o)
     return outcomes
+
+
+def _say(console, o: Outcome, where: str) -> None:
+    tail = f" in {o.wall_s:.1f} s" if o.status in ("ran", "resumed", "rerun") else ""
+    console.print(f"{where} {o.spec.dirname}: {o.status}{tail}" + (f" ({o.message})" if o.message else ""))
+
+
+def ensure_on_worker(task: tuple) -> Outcome:
+    """One reproduction run as a Dask task: the worker's thread count and memory limit, then
+    :func:`ensure_run` (the same reuse rule as on one machine)."""
+    from ditchsim.sweeps.cluster import set_task_threads, worker_memory_limit
+
+    spec, runs_dir, retry_failed, reuse_any, threads = task
+    set_task_threads(threads)
+    return ensure_run(spec, runs_dir, progress=False, retry_failed=retry_failed, reuse_any=reuse_any,
+                      memory_limit=worker_memory_limit())
+
+
+def _run_on_cluster(specs, runs_dir: Path, console, progress: bool, retry_failed: bool, reuse_any: bool, *,
+                    client=None, scheduler: str | None = None, workers: int | None = None,
+                    threads: int = 1) -> list[Outcome]:
+    """The runs as Dask tasks (ditchsim.sweeps.cluster): a LocalCluster of ``workers``, or ``scheduler``."""
+    from ditchsim.sweeps.cluster import open_client, run_tasks
+
+    runs_dir = Path(runs_dir).resolve()
+    outcomes: dict[int, Outcome] = {}
+
+    def done(i: int, result, error) -> tuple[bool, str]:
+        o = result if error is None else Outcome(specs[i], runs_dir / specs[i].dirname, "failed",
+                                                  f"{type(error).__name__}: {error}")
+        outcomes[i] = o
+        _say(console, o, f"[{len(outcomes)}/{len(specs)}]")
+        return o.ok, f"{o.spec.dirname} {o.status}"
+
+    with open_client(scheduler, workers, threads, client) as c:
+        console.print(f"{len(specs)} runs on the Dask cluster at {c.scheduler.address}")
+        run_tasks(c, ensure_on_worker, [(s, runs_dir, retry_failed, reuse_any, threads) for s in specs], done,
+                  title="reproduce", console=console, progress=progress)
+    return [outcomes[i] for i in range(len(specs))]
 
 
 def _numerics(outcomes: list[Outcome]) -> tuple[dict[str, object], list[str]]:
@@ -241,16 +281,33 @@ def _setup_lines(mode: Mode, numerics: dict[str, object], differ: list[str], out
 
 def _runs_lines(outcomes: list[Outcome]) -> list[str]:
     lines = ["## Runs", "", "Each is a bundled case; the command reruns it alone (add `--out DIR`).", "",
-             "| run | command | particles | c0 [m/s] | steps | wall time [s] | spray out | status |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| run | command | particles | c0 [m/s] | steps | wall time [s] | spray out | status | code |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for o in outcomes:
         s = o.summary()
         spray = (int(s.get("excluded_particles", 0) or 0) + int(s.get("left_tank_particles", 0) or 0)) if s else 0
         wall = s.get("wall_time_s")
         lines.append(f"| {o.spec.dirname} | `{o.spec.command}` | {s.get('particles', '')} | "
                      f"{_num(s.get('c0'), '.0f')} | {s.get('steps', '')} | {_num(wall, '.1f')} | {spray} | "
-                     f"{o.status}{': ' + o.message if o.message and not o.ok else ''} |")
+                     f"{o.status}{': ' + o.message if o.message and not o.ok else ''} | "
+                     f"{code_label(s.get('code')) if s else ''} |")
     return lines + [""]
+
+
+def _code_line(outcomes: list[Outcome]) -> str:
+    """Which code made the report's numbers: this code, or (runs reused with --reuse-any) which others."""
+    mine = code_label(code_identity())
+    made = {}
+    for o in outcomes:
+        if o.ok:
+            label = code_label(o.summary().get("code"))
+            made.setdefault(label, []).append(o.spec.dirname)
+    other = {k: v for k, v in made.items() if k != mine}
+    if not other:
+        return f"Every run was made by this code, ditchsim {mine} (version + hash of the solver source)."
+    return (f"This report is ditchsim {mine}; runs made by other code (reused with --reuse-any): "
+            + "; ".join(f"{k}: {len(v)} runs ({', '.join(v[:3])}{', ...' if len(v) > 3 else ''})"
+                        for k, v in sorted(other.items())) + ".")
 
 
 def _num(v, fmt: str) -> str:
@@ -292,10 +349,14 @@ def run_study(name: str, title: str, paper: str, ctx: Context, console=None) -> 
 
 def reproduce(out: str | os.PathLike[str], mode: str = "quick", only: list[str] | None = None,
               dx: float | None = None, *, progress: bool = True, retry_failed: bool = False,
-              simulate: bool = True, console=None) -> ReproduceResult:
+              simulate: bool = True, console=None, cluster: dict | None = None,
+              reuse_any: bool = False) -> ReproduceResult:
     """Run (or reuse) what the chosen studies need and write ``out/report.md``; see the module docstring.
 
     ``simulate=False`` writes the report from the runs that are complete, listing the others as missing.
+    ``cluster``: run on Dask, ``{"workers": N}`` (a LocalCluster), ``{"scheduler": ADDRESS}`` or
+    ``{"client": Client}`` (:mod:`ditchsim.sweeps.cluster`); the same reuse rule either way. ``reuse_any``:
+    reuse finished runs made by other code (the report's run table says which code made each run).
     """
     from rich.console import Console
 
@@ -310,7 +371,7 @@ def reproduce(out: str | os.PathLike[str], mode: str = "quick", only: list[str] 
     specs = required_runs(names, m)
     console.print(f"ditchsim reproduce ({m.name}, dx = {m.dx:g} m): {len(specs)} runs for "
                   f"{', '.join(names)} -> {out_dir}")
-    outcomes = _run_all(specs, out_dir / "runs", console, progress, retry_failed, simulate)
+    outcomes = _run_all(specs, out_dir / "runs", console, progress, retry_failed, simulate, cluster, reuse_any)
     ctx = Context(out_dir, m, {o.spec.dirname: o for o in outcomes})
     sections = []
     for study in STUDIES:
@@ -330,6 +391,7 @@ def reproduce(out: str | os.PathLike[str], mode: str = "quick", only: list[str] 
              f"{len(outcomes)} runs ({sum(o.status == 'reused' for o in outcomes)} reused, {n_fail} failed"
              + (f", {n_missing} not run yet" if n_missing else "") + "); the runs took "
              f"{sim_wall:.0f} s of wall-clock time on this machine, this command {wall:.0f} s.", "",
+             _code_line(outcomes), "",
              "The paper's figures of the studies below redrawn from our own SPH beside the closed-form "
              "theory, with the paper's fitted coefficients next to ours. Differences are SPH minus "
              "reference, over the reference. A verdict against the paper weighs the difference against the "
@@ -352,8 +414,9 @@ def reproduce(out: str | os.PathLike[str], mode: str = "quick", only: list[str] 
          "numerics_differ": differ, "metrics": metrics,
          "verdicts": {s.name: dict(s.verdicts) for s in sections if s.verdicts},
          "failed_studies": {s.name: s.error for s in failed},
-         "runs": {o.spec.dirname: {"status": o.status, "message": o.message, "command": o.spec.command}
-                  for o in outcomes}}, indent=2, default=str) + "\n")
+         "code": code_identity(),
+         "runs": {o.spec.dirname: {"status": o.status, "message": o.message, "command": o.spec.command,
+                                   "code": o.summary().get("code")} for o in outcomes}}, indent=2, default=str) + "\n")
     console.print(f"report: {report} ({wall:.0f} s; {n_fail} of {len(outcomes)} runs failed"
                   + (f", {len(failed)} of {len(sections)} studies failed" if failed else "") + ")")
     return ReproduceResult(out_dir, report, outcomes, sections, numerics, differ)

@@ -33,6 +33,7 @@ from ditchsim.io.checkpoint import latest_checkpoint, load_checkpoint, save_chec
 from ditchsim.io.csv import FORCE_COLUMNS, CsvAppender, probe_columns
 from ditchsim.io.rundir import RunDir
 from ditchsim.io.vtu import PvdSeries, write_vtu
+from ditchsim.provenance import code_identity
 
 __all__ = ["RunSummary", "available_memory_bytes", "check_memory", "run_case"]
 
@@ -73,6 +74,7 @@ class RunSummary:
     probe_points: list[list[float]] = field(default_factory=list)
     excluded_particles: int = 0  # spray particles taken out below the density bound (Simulation.step)
     left_tank_particles: int = 0  # spray particles that flew over the side walls and left the tank
+    code: dict[str, str] = field(default_factory=dict)  # ditchsim.provenance.code_identity: who made the run
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict (NaN becomes None)."""
@@ -237,7 +239,7 @@ class _Loop:
             "probes_size": self.probes.sync() if self.probes else 0,
             "dt_min": self.dt_min if math.isfinite(self.dt_min) else None, "dt_max": self.dt_max,
             "wall_time_s": self.wall_before + wall_s, "solver_time_s": self.solver_before + solver_s,
-            "resumes": self.resumes,
+            "resumes": self.resumes, "code": code_identity(),
         }
         self.last_ckpt = save_checkpoint(self.rd.checkpoints, self.sim.step_count, self.sim.state_arrays(),
                                          meta)
@@ -273,7 +275,7 @@ class _Loop:
             diagnostic=diagnostic, last_checkpoint=str(self.last_ckpt) if self.last_ckpt else None,
             probe_points=[[float(x), float(y)] for x, y in pts],
             excluded_particles=int(getattr(self.sim, "n_excluded", 0)),
-            left_tank_particles=int(getattr(self.sim, "n_left", 0)))
+            left_tank_particles=int(getattr(self.sim, "n_left", 0)), code=code_identity())
 
     def close(self) -> None:
         for t in (self.forces, self.probes):

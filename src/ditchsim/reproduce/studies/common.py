@@ -157,17 +157,14 @@ def _plate_result(run: RunData) -> PlateResult:
     rho = float(run.case.water.density)
     win = an.linear_window(run.alpha, run.face_length, float(np.max(run.depth, initial=0.0)), run.dx)
     nan = math.nan
-    if win[1] <= win[0]:
-        return PlateResult(run, win, None, nan, nan, nan, nan, nan,
-                           f"no linear range resolved at dx = {run.dx:g} m (window {win[0]:.3f}-{win[1]:.3f} m)")
     try:
-        fit = an.fit_through_origin(run.depth, run.fy, *win)
+        fit, c, c_unc = an.fit_c_alpha(run.depth, run.fy, run.alpha, run.face_length, run.v0, run.dx, rho)
     except ValueError as exc:
         return PlateResult(run, win, None, nan, nan, nan, nan, nan, str(exc))
     unit = an.slope_unit(run.v0, run.alpha, rho)
     th = _eq14(run, run.depth)
     mean, lsq = an.relative_difference(run.depth, run.fy, th, *win)
-    return PlateResult(run, win, fit, fit.slope / unit, fit.stderr / unit, fit.window_spread / unit, mean, lsq)
+    return PlateResult(run, win, fit, c, c_unc, fit.window_spread / unit, mean, lsq)
 
 
 def quantity(run: RunData | None) -> tuple[float, float]:

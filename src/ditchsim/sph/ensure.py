@@ -1,0 +1,152 @@
+"""Make sure a run directory holds a finished run of a case: reuse it, resume it, or run it.
+
+The one reuse rule of ``ditchsim reproduce`` and ``ditchsim sweep`` (and of ``ditchsim.run(..., reuse=True)``):
+
+* a run directory whose ``summary.json`` says ``completed`` for the same case hash
+  (:func:`ditchsim.cases.case_hash`) *and made by this code* (:mod:`ditchsim.provenance`) is reused;
+* one made by other code (another version, or an edited solver) is re-simulated, unless ``reuse_any``: it is
+  then reused and the outcome says which code made it;
+* one that failed before with this code is not re-simulated (it is deterministic and would fail again)
+  unless ``retry_failed``;
+* an interrupted run (killed, Ctrl-C, a worker lost) resumes from its newest checkpoint when that
+  checkpoint was written for the same case by the same code; otherwise the run starts again.
+
+Two processes never work on one run directory at once: the run holds an exclusive lock on ``RUN_DIR/.lock``
+(``fcntl.flock``, released by the kernel when a process dies), so a run that a cluster schedules twice
+waits for the first and then finds it finished.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ditchsim.cases import Case, case_hash
+from ditchsim.errors import InputError, SimulationError
+from ditchsim.io.checkpoint import latest_checkpoint, load_checkpoint
+from ditchsim.io.rundir import RunDir
+from ditchsim.provenance import code_identity, code_label, same_code
+
+__all__ = ["Ensured", "ensure_run_dir", "run_lock"]
+
+#: what :func:`ensure_run_dir` may return as ``status``; the first five leave a finished run
+STATUSES = ("reused", "ran", "resumed", "rerun", "failed", "missing")
+
+
+@dataclass
+class Ensured:
+    """What became of one run directory."""
+
+    path: Path
+    status: str  # one of STATUSES
+    message: str = ""
+    wall_s: float = 0.0
+    code: dict = field(default_factory=dict)  # the code that made the run's numbers ({} when unknown)
+
+    @property
+    def ok(self) -> bool:
+        return self.status not in ("failed", "missing")
+
+
+def _read_json(path: Path) -> dict | None:
+    try:
+        d = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return d if isinstance(d, dict) else None
+
+
+@contextlib.contextmanager
+def run_lock(path: Path) -> Iterator[None]:
+    """Hold the exclusive lock of run directory ``path`` (blocks while another process holds it)."""
+    import fcntl
+
+    path.mkdir(parents=True, exist_ok=True)
+    fd = os.open(path / ".lock", os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # closing releases the lock
+
+
+def ensure_run_dir(case: Case, path: str | os.PathLike[str], *, console=None, progress: bool = False,
+                   retry_failed: bool = False, simulate: bool = True, reuse_any: bool = False,
+                   memory_limit: int | None = None) -> Ensured:
+    """Reuse, resume or make the run of ``case`` in ``path`` (see the module docstring); never raises for a
+    run that fails or does not fit: the outcome is ``failed`` with the one-line reason.
+
+    ``memory_limit`` [bytes]: a further bound for the memory check (a cluster worker's own limit); the check
+    always uses the machine's available memory too. With ``simulate=False`` nothing runs: a run that is not
+    finished is ``missing``.
+    """
+    rd = RunDir(Path(path))
+    h = case_hash(case)
+    prior = _read_json(rd.summary)
+    note = ""
+    if prior is not None:
+        same_case = prior.get("case_hash") == h
+        code = prior.get("code") or {}
+        mine = same_code(code)
+        if same_case and prior.get("status") == "completed":
+            if mine:
+                return Ensured(rd.path, "reused", "finished earlier: reused, not re-simulated", code=code)
+            if reuse_any:
+                return Ensured(rd.path, "reused", f"finished earlier by other code ({code_label(code)}): reused "
+                                                  "(--reuse-any)", code=code)
+            note = f"made by other code ({code_label(code)}): re-simulated"
+        elif same_case and prior.get("status") == "failed" and mine and not retry_failed:
+            return Ensured(rd.path, "failed", f"failed earlier (not retried): {prior.get('diagnostic')}",
+                           code=code)
+        elif not same_case:
+            note = "the case changed since the earlier run: re-simulated"
+    if not simulate:
+        return Ensured(rd.path, "missing", "not run yet (--report-only)")
+    t0 = time.perf_counter()
+    with run_lock(rd.path):
+        again = _read_json(rd.summary)
+        changed = again is not None and again != prior  # another process ran it while we waited for the lock
+        if not changed:
+            return _simulate(case, rd, h, note, t0, console, progress, reuse_any, memory_limit)
+    return ensure_run_dir(case, path, console=console, progress=progress, retry_failed=retry_failed,
+                          simulate=simulate, reuse_any=reuse_any, memory_limit=memory_limit)
+
+
+def _resumable(rd: RunDir, h: str, reuse_any: bool) -> Path | None:
+    ck = latest_checkpoint(rd.checkpoints) if rd.checkpoints.is_dir() else None
+    if ck is None or not rd.case_file.is_file():
+        return None
+    try:
+        meta = load_checkpoint(ck, expected_hash=h).meta
+    except (InputError, OSError, ValueError, KeyError):
+        return None
+    return ck if (same_code(meta.get("code")) or reuse_any) else None
+
+
+def _simulate(case: Case, rd: RunDir, h: str, note: str, t0: float, console, progress: bool, reuse_any: bool,
+              memory_limit: int | None) -> Ensured:
+    from rich.console import Console
+
+    from ditchsim.sph.run import _simulation_class, available_memory_bytes, check_memory, run_case
+
+    console = console or Console(quiet=True)
+    ck = None if note else _resumable(rd, h, reuse_any)
+    try:
+        if memory_limit is not None:
+            avail = available_memory_bytes()
+            limit = int(memory_limit) if avail is None else min(int(memory_limit), avail)
+            check_memory(case, int(_simulation_class().estimate_memory(case)), limit)
+        if ck is not None:
+            run_case(case, resume=rd.path, progress=progress, console=console)
+            status, message = "resumed", f"resumed from {ck.name}"
+        else:
+            run_case(case, rd.path, progress=progress, console=console)
+            status, message = ("rerun", note) if note else ("ran", "")
+    except (InputError, SimulationError) as exc:
+        return Ensured(rd.path, "failed", str(exc), time.perf_counter() - t0, code_identity())
+    return Ensured(rd.path, status, message, time.perf_counter() - t0, code_identity())

@@ -1,0 +1,167 @@
+"""The Dask cluster a sweep (or ``ditchsim reproduce``) runs on: a safe LocalCluster, or any scheduler.
+
+Defaults that are safe on a shared machine:
+
+* the LocalCluster binds its scheduler, its workers and its dashboard to 127.0.0.1 (nothing listens on a
+  public interface unless the user starts a scheduler that does);
+* one thread per worker: a worker runs one SPH run at a time, with ``threads_per_run`` Numba threads
+  (``NUMBA_NUM_THREADS`` and ``OMP_NUM_THREADS`` in the worker's environment, and
+  ``numba.set_num_threads`` in every task, which also covers workers started by someone else);
+* every worker gets ``OMP_WAIT_POLICY=PASSIVE`` (module ``ditchsim._threads``) and the Numba cache
+  directory of the machine: ``NUMBA_CACHE_DIR`` when the user set it, else Numba's own place beside the
+  installed source, where every worker of a machine shares the kernels compiled once (Numba's cache is
+  written atomically and keyed by the CPU, so workers and machines do not clash);
+* each worker's memory limit is the machine's memory over the workers, and a run checks its memory
+  estimate against it before it starts (:func:`ditchsim.sph.ensure.ensure_run_dir`).
+
+A worker that dies (killed, out of memory, a lost node) takes its run with it; the scheduler gives the task
+to another worker, where the run resumes from its newest checkpoint.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import uuid
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any
+
+from ditchsim.errors import InputError
+
+__all__ = ["WORKER_LIMIT", "open_client", "run_tasks", "worker_environment"]
+
+#: at most this many local workers
+WORKER_LIMIT = 256
+
+
+def worker_environment(threads: int) -> dict[str, str]:
+    """The environment of a LocalCluster worker process (set by its nanny before Python starts)."""
+    env = {"NUMBA_NUM_THREADS": str(threads), "OMP_NUM_THREADS": str(threads),
+           "OMP_WAIT_POLICY": os.environ.get("OMP_WAIT_POLICY", "PASSIVE"), "MPLBACKEND": "Agg"}
+    for k in ("NUMBA_CACHE_DIR", "NUMBA_THREADING_LAYER"):
+        if os.environ.get(k):
+            env[k] = os.environ[k]
+    return env
+
+
+def set_task_threads(threads: int) -> int:
+    """Numba threads of this task (a worker thread): at most what the worker process allows."""
+    import numba
+
+    n = max(1, min(int(threads), int(numba.config.NUMBA_NUM_THREADS)))
+    numba.set_num_threads(n)
+    return n
+
+
+def worker_memory_limit() -> int | None:
+    """This Dask worker's memory limit [bytes], None outside a worker or without a limit."""
+    try:
+        from distributed import get_worker
+
+        w = get_worker()
+    except (ImportError, ValueError):
+        return None
+    mm = getattr(w, "memory_manager", None)
+    limit = getattr(mm, "memory_limit", None) if mm is not None else getattr(w, "memory_limit", None)
+    return int(limit) if limit else None
+
+
+@contextlib.contextmanager
+def open_client(scheduler: str | None = None, workers: int | None = None, threads: int = 1,
+                client=None) -> Iterator:
+    """A ``distributed.Client``: ``client`` as given, one to ``scheduler`` (an address such as
+    ``tcp://head:8786`` or ``tls://...``; TLS settings come from Dask's configuration), or a LocalCluster of
+    ``workers`` processes (default: one per core) on 127.0.0.1. Closes what it opened."""
+    if client is not None:
+        yield client
+        return
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:  # pragma: no cover - a dependency of the package
+        raise InputError("dask.distributed is not installed: pip install 'dask[distributed]'") from None
+    if scheduler is not None and workers is not None:
+        raise InputError("--scheduler and --workers exclude each other: a scheduler's cluster has its own workers")
+    if scheduler is not None:
+        try:
+            c = Client(scheduler, timeout="30s")
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise InputError(f"--scheduler {scheduler!r}: cannot connect ({exc})") from None
+        try:
+            yield c
+        finally:
+            c.close()
+        return
+    n = (os.cpu_count() or 1) if workers is None else workers
+    if not 1 <= n <= WORKER_LIMIT:
+        raise InputError(f"--workers = {n}: allowed 1 to {WORKER_LIMIT}")
+    logging.getLogger("distributed").setLevel(logging.ERROR)
+    with open(os.devnull, "w") as null, contextlib.redirect_stderr(null):  # bokeh's "no dashboard" notice
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                               dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
+                               env=worker_environment(threads))
+    try:
+        c = Client(cluster)
+        try:
+            yield c
+        finally:
+            c.close()
+    finally:
+        cluster.close()
+
+
+def _progress(console, enabled: bool, title: str):
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    return Progress(TextColumn(f"[bold]{title}"), BarColumn(), MofNCompleteColumn(),
+                    TextColumn("{task.fields[state]}"), TimeElapsedColumn(), TextColumn("ETA"),
+                    TimeRemainingColumn(), console=console, disable=not enabled, transient=False)
+
+
+def run_tasks(client, fn: Callable[[Any], Any], args: Sequence[Any], on_done: Callable[[int, Any, BaseException | None],
+              tuple[bool, str]], *, title: str = "runs", console=None, progress: bool = True) -> None:
+    """Run ``fn(arg)`` for every ``arg`` as one Dask task each, and call ``on_done(i, result, error)`` as each
+    finishes (``error``: what the cluster raised instead of a result, e.g. ``KilledWorker`` once a task
+    has killed too many workers); ``on_done`` returns (ok, label). A Rich bar shows the runs done, running
+    and failed, and the ETA.
+
+    Task keys are unique to the call, so a client never answers from an earlier call's results.
+    """
+    from distributed import wait
+    from rich.console import Console
+
+    console = console or Console(highlight=False)
+    call = uuid.uuid4().hex[:8]
+    futures = {client.submit(fn, a, key=f"ditchsim-{title}-{call}-{i}", pure=False): i for i, a in enumerate(args)}
+    pending = set(futures)
+    failed, last = 0, ""
+    with _progress(console, progress, title) as bar:
+        job = bar.add_task(title, total=len(futures), state="")
+        while pending:
+            try:
+                done, pending = wait(list(pending), timeout=0.5, return_when="FIRST_COMPLETED")
+            except TimeoutError:  # nothing finished in the last half second: redraw
+                done = set()
+            for f in done:
+                i = futures[f]
+                try:
+                    result, error = f.result(), None
+                except Exception as exc:  # the cluster gave up on the task, or the task itself crashed
+                    result, error = None, exc
+                ok, label = on_done(i, result, error)
+                failed += not ok
+                last = label
+                bar.update(job, advance=1)
+            keys = {f.key for f in pending}
+            try:
+                running = sum(1 for ks in client.processing().values() for k in ks if k in keys)
+            except Exception:  # the scheduler is busy or gone: the count is only shown
+                running = 0
+            bar.update(job, state=f"running {running}, failed {failed}" + (f" (last: {last})" if last else ""))

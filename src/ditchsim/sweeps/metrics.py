@@ -1,0 +1,119 @@
+"""What a sweep collects from each finished run: named metrics, each one or more sweep.csv columns with units.
+
+A metric reads only the run directory (never re-simulates). A value a run cannot give (a fit with no
+resolved linear range) is left empty in sweep.csv; a metric that cannot apply to the sweep's case at all is
+refused before any run starts (:func:`check_metrics`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ditchsim.cases import Case
+from ditchsim.errors import InputError
+
+__all__ = ["METRICS", "Metric", "check_metrics", "collect"]
+
+
+@dataclass(frozen=True)
+class Metric:
+    """A metric: its sweep.csv columns (name with unit), what it is, and how it is read from a run."""
+
+    columns: tuple[str, ...]
+    description: str
+    read: Callable[[Path, Case, dict], tuple[float, ...]]
+    applies: Callable[[Case], str] = lambda case: ""  # "" or why the metric cannot apply to the case
+
+
+def _forces(path: Path):
+    from ditchsim.io.csv import read_csv
+    from ditchsim.io.rundir import RunDir
+
+    return read_csv(RunDir(path).forces)
+
+
+def _peak(col: str) -> Callable[[Path, Case, dict], tuple[float, ...]]:
+    def read(path: Path, case: Case, summary: dict) -> tuple[float, ...]:
+        f = np.asarray(_forces(path)[col], dtype=float)
+        return (float(f[np.argmax(np.abs(f))]) if f.size else math.nan,)
+
+    return read
+
+
+def _c_alpha(path: Path, case: Case, summary: dict) -> tuple[float, ...]:
+    """Effective C_alpha of Eq. 14 over the linear range, V0 = V_y0 + V_x0 tan(alpha) (Eqs 12-13)."""
+    from ditchsim.post.fits import fit_c_alpha
+
+    t = _forces(path)
+    alpha = math.radians(case.body.alpha_deg)
+    v0 = float(case.motion.vy) + float(case.motion.vx) * math.tan(alpha)
+    try:
+        _, c, err = fit_c_alpha(t["depth [m]"], t["Fy [N/m]"], alpha, float(case.body.length), v0,
+                                float(case.numerics.dx), float(case.water.density))
+    except ValueError:
+        return (math.nan, math.nan)
+    return (c, err)
+
+
+def _plate_prescribed(case: Case) -> str:
+    if case.body.shape != "plate" or case.motion.kind != "prescribed":
+        return f"needs a plate in prescribed motion (the case has a {case.body.shape} / {case.motion.kind})"
+    return ""
+
+
+def _flexible(case: Case) -> str:
+    return (f"needs a flexible body in the water; the SPH bodies are rigid for now (the case has a rigid "
+            f"{case.body.shape})")
+
+
+def _summary(key: str) -> Callable[[Path, Case, dict], tuple[float, ...]]:
+    def read(path: Path, case: Case, summary: dict) -> tuple[float, ...]:
+        v = summary.get(key)
+        return (float(v) if isinstance(v, int | float) else math.nan,)
+
+    return read
+
+
+METRICS: dict[str, Metric] = {
+    "Fy_peak": Metric(("Fy_peak [N/m]",), "vertical force of largest magnitude (per metre of span)",
+                      _peak("Fy [N/m]")),
+    "Fx_peak": Metric(("Fx_peak [N/m]",), "horizontal force of largest magnitude (per metre of span)",
+                      _peak("Fx [N/m]")),
+    "C_alpha_eff": Metric(("C_alpha_eff [-]", "C_alpha_eff_stderr [-]"),
+                          "effective C_alpha of Eq. 14 fitted over the linear range, with its standard error",
+                          _c_alpha, _plate_prescribed),
+    "depth": Metric(("depth [m]",), "depth the body reached", _summary("depth")),
+    "c0": Metric(("c0 [m/s]",), "sound speed of the run", _summary("c0")),
+    "particles": Metric(("particles [-]",), "particles of the run", _summary("particles")),
+    "wall_time": Metric(("wall_time [s]",), "wall-clock time of the run (all its segments)",
+                        _summary("wall_time_s")),
+    "first_failure_depth": Metric(("first_failure_depth [m]",), "depth at the first ply failure (flexible "
+                                  "bodies)", lambda p, c, s: (math.nan,), _flexible),
+}
+
+
+def check_metrics(names: list[str], case: Case, src: str = "sweep") -> None:
+    """Refuse (InputError, one line) a metric that cannot apply to ``case``."""
+    for n in names:
+        why = METRICS[n].applies(case)
+        if why:
+            raise InputError(f"{src}: sweep.metrics: {n!r} {why}")
+
+
+def columns(names: list[str]) -> list[str]:
+    """The sweep.csv columns of the metrics ``names``, in order."""
+    return [c for n in names for c in METRICS[n].columns]
+
+
+def collect(names: list[str], path: Path, case: Case, summary: dict) -> dict[str, float]:
+    """The metrics ``names`` of the finished run in ``path``, by column."""
+    out: dict[str, float] = {}
+    for n in names:
+        m = METRICS[n]
+        out.update(zip(m.columns, m.read(path, case, summary), strict=True))
+    return out
