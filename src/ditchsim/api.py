@@ -139,7 +139,7 @@ def run(case: str | os.PathLike[str], out: str | os.PathLike[str] | None = None,
 
 
 def sweep(spec, out: str | os.PathLike[str] | None = None, *, client=None, scheduler: str | None = None,
-          workers: int | None = None, reuse_any: bool = False, progress: bool = False):
+          workers: int | None = None, reuse_any: bool = False, retry_failed: bool = False, progress: bool = False):
     """Run a sweep (a SPEC file, a bundled sweep name, or a SPEC as a dict) on Dask; see ``ditchsim sweep``.
 
     ``client``: an existing ``distributed.Client`` (a LocalCluster of ``workers`` on 127.0.0.1 otherwise,
@@ -155,4 +155,4 @@ def sweep(spec, out: str | os.PathLike[str] | None = None, *, client=None, sched
     s = load_spec(spec)
     target = Path(out) if out is not None else Path("sweeps") / s.name
     return run_sweep(s, target, client=client, scheduler=scheduler, workers=workers, reuse_any=reuse_any,
-                     progress=progress, console=Console(highlight=False, quiet=not progress))
+                     retry_failed=retry_failed, progress=progress, console=Console(highlight=False, quiet=not progress))

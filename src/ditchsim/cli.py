@@ -98,6 +98,8 @@ def main(argv: list[str] | None = None) -> None:
             print(f"ditchsim: error: {exc.format_message()}", file=sys.stderr)
             raise SystemExit(2) from None
         raise
+    if rc == 130:  # Typer turns Ctrl-C (KeyboardInterrupt) into exit code 130
+        print("ditchsim: interrupted (Ctrl-C); the same command continues from the checkpoints", file=sys.stderr)
     if isinstance(rc, int) and rc != 0:
         raise SystemExit(rc)
 

@@ -20,6 +20,8 @@ __all__ = ["SOLVER_PARTS", "code_identity", "code_label", "same_code"]
 
 #: the parts of the package whose source decides what a run writes (packages and modules, relative to it)
 SOLVER_PARTS = ("sph", "bodies", "cases", "io", "errors.py", "_threads.py")
+#: ... but for these, which decide whether and where a run is made, not what it writes
+NOT_SOLVER = ("sph/cli.py", "sph/ensure.py")
 
 
 @lru_cache(maxsize=1)
@@ -30,9 +32,10 @@ def _source_hash() -> str:
         p = root / part
         files = sorted(p.rglob("*")) if p.is_dir() else [p]
         for f in files:
-            if f.suffix not in (".py", ".toml") or "__pycache__" in f.parts or not f.is_file():
+            rel = f.relative_to(root).as_posix()
+            if f.suffix not in (".py", ".toml") or "__pycache__" in f.parts or not f.is_file() or rel in NOT_SOLVER:
                 continue
-            h.update(f.relative_to(root).as_posix().encode())
+            h.update(rel.encode())
             h.update(b"\0")
             h.update(f.read_bytes())
             h.update(b"\0")

@@ -3,6 +3,7 @@ in the middle of a run, Ctrl-C and a second start. Small real SPH runs (dx 0.02 
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import os
@@ -132,16 +133,21 @@ def test_a_worker_killed_mid_run_loses_nothing_and_duplicates_nothing(tmp_path):
         th = threading.Thread(target=lambda: result.setdefault("r", run_sweep(spec, tmp_path, client=c,
                                                                              progress=False)))
         th.start()
-        victim = _wait_for(lambda: _mid_run(tmp_path), 120, "a run in the middle")
-        # which worker holds it: the one whose process has the run's lock file open
         pids = c.run(os.getpid)
-        lock = str((victim / ".lock").resolve())
 
-        def holds(pid: int) -> bool:
-            fd_dir = Path(f"/proc/{pid}/fd")
-            return any(os.path.realpath(f) == lock for f in fd_dir.iterdir() if f.is_symlink())
+        def running_now():
+            """A run in the middle and the worker process holding its lock, seen in one poll."""
+            d = _mid_run(tmp_path)
+            if d is None:
+                return None
+            lock = str((d / ".lock").resolve())
+            for pid in pids.values():
+                with contextlib.suppress(OSError):
+                    if any(os.path.realpath(f) == lock for f in Path(f"/proc/{pid}/fd").iterdir()):
+                        return d, pid
+            return None
 
-        owner = _wait_for(lambda: next((p for p in pids.values() if holds(p)), None), 30, "the run's worker")
+        victim, owner = _wait_for(running_now, 120, "a run in the middle and its worker")
         os.kill(owner, signal.SIGKILL)
         th.join(timeout=300)
         assert not th.is_alive()
@@ -159,21 +165,23 @@ def test_a_worker_killed_mid_run_loses_nothing_and_duplicates_nothing(tmp_path):
 
 def test_ctrl_c_then_the_same_command_reruns_nothing_that_had_finished(tmp_path):
     spec_file = tmp_path / "spec.toml"
-    sets = ", ".join(f'"{s}"' for s in LONG)
+    sets = ", ".join(f'"{s}"' for s in [*LONG[:1], "run.until_depth=0.15", *LONG[2:]])
     spec_file.write_text(f'[sweep]\nname = "cc"\nbase = "wedge30"\nset = [{sets}]\nmetrics = ["Fy_peak"]\n'
                          '[axes]\n"motion.vy" = [4.0, 5.0, 6.0, 7.0]\n')
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "ditchsim", "sweep", str(spec_file), "--workers", "2", "--out", str(out),
            "--no-progress"]
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # its own process group, as a terminal's: Ctrl-C sends SIGINT to the command and its workers alike
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
-        _wait_for(lambda: (out / "sweep.csv").is_file() and _mid_run(out), 180, "a finished point and a running one")
-        p.send_signal(signal.SIGINT)
+        _wait_for(lambda: (out / "sweep.csv").is_file() and _mid_run(out), 240, "a finished point and a running one")
+        os.killpg(p.pid, signal.SIGINT)
         _, err = p.communicate(timeout=120)
     finally:
         if p.poll() is None:
-            p.kill()
-    assert p.returncode == 130 and "Traceback" not in err, err
+            os.killpg(p.pid, signal.SIGKILL)
+            p.communicate()
+    assert p.returncode == 130 and "interrupted (Ctrl-C)" in err and "Traceback" not in err, err
     assert any(r["status"] == "completed" for r in _rows(out))  # the rows written before the interrupt
     # every run that had finished by now (also one that finished while the sweep shut down)
     finished = {}
@@ -229,22 +237,51 @@ def test_an_unreachable_scheduler_is_one_line():
     from ditchsim.sweeps.cluster import open_client
 
     with pytest.raises(InputError, match="--scheduler 'tcp://127.0.0.1:9': cannot connect"), \
-            open_client(scheduler="tcp://127.0.0.1:9"):
+            open_client(scheduler="tcp://127.0.0.1:9", timeout="2s"):
         pass
 
 
 def test_each_worker_checks_a_run_against_its_own_memory_limit(client, tmp_path):
     from ditchsim.cases import load_case
-    from ditchsim.sph.ensure import ensure_run_dir
+    from ditchsim.sph.run import MEMORY_SHARE, available_memory_bytes
+    from ditchsim.sph.simulation import Simulation
     from ditchsim.sweeps.cluster import worker_memory_limit
+    from ditchsim.sweeps.runner import PointTask, run_point
 
     info = client.scheduler_info()["workers"]
     limits = {a: client.submit(worker_memory_limit, workers=[a], pure=False).result() for a in info}
-    assert limits == {a: w["memory_limit"] for a, w in info.items()} and all(v > 0 for v in limits.values())
-    # a run whose estimate exceeds the worker's limit fails in one line naming numerics.dx; nothing is written
-    e = ensure_run_dir(load_case("wedge30", QUICK), tmp_path / "r", memory_limit=100 * 2**20)
-    assert e.status == "failed" and "numerics.dx = 0.02 m needs about" in e.message and "\n" not in e.message
-    assert not (tmp_path / "r" / "summary.json").exists()
+    assert limits == {a: w["memory_limit"] // w["nthreads"] for a, w in info.items()}
+    limit = min(limits.values())
+    avail = MEMORY_SHARE * (available_memory_bytes() or 0)
+    # a run that fits the machine but not one worker's share of it: a spacing whose estimate lies between
+    base = load_case("wedge30", QUICK)
+    e0 = Simulation.estimate_memory(base)
+    target = 0.5 * (limit + avail)
+    if not avail > 1.05 * limit:
+        pytest.skip("this machine's free memory is no larger than one worker's limit")
+    dx, est, case = 0.02, e0, base
+    while est < target:  # the estimate grows as 1 / dx^2 over its base
+        dx /= 1.05
+        case = load_case("wedge30", [*QUICK[1:], f"numerics.dx={dx:.6g}"])
+        est = Simulation.estimate_memory(case)
+    assert limit < est < avail
+    task = PointTask(0, case.model_dump(mode="python"), str(tmp_path / "r"), ("Fy_peak",))
+    row = client.submit(run_point, task, pure=False).result()
+    assert row["status"] == "failed" and "needs about" in row["message"] and "numerics.dx" in row["message"]
+    assert not (tmp_path / "r" / "summary.json").exists()  # refused before anything ran
+
+
+def test_workers_that_do_not_share_the_output_directory_are_refused(tmp_path):
+    from ditchsim.errors import InputError
+    from ditchsim.sweeps.cluster import check_shared
+
+    class Blind:  # a cluster whose second worker runs on a node without the file system
+        def run(self, fn, path):
+            return {"tcp://a:1": fn(path), "tcp://b:1": False}
+
+    with pytest.raises(InputError, match="not visible to 1 of 2 workers"):
+        check_shared(Blind(), tmp_path)
+    assert list(tmp_path.iterdir()) == []  # the probe file is gone
 
 
 def test_the_command_exits_1_when_a_point_failed_and_names_it(tmp_path):

@@ -82,3 +82,39 @@ def test_an_interrupted_run_resumes_only_from_a_checkpoint_of_this_code(fake, tm
 
     monkeypatch.setattr(ensure, "same_code", lambda code: False)  # as if the solver had changed since
     assert ensure_run_dir(case, d).status == "ran"
+
+
+def test_a_finished_run_with_another_stop_or_other_outputs_is_rerun_not_reused(fake, tmp_path):
+    d = tmp_path / "r"
+    assert ensure_run_dir(load_case("wedge30", CASE), d).status == "ran"
+    # only the checkpoint interval may differ (it changes nothing the run writes)
+    assert ensure_run_dir(load_case("wedge30", [*CASE, "run.checkpoint_every_s=5"]), d).status == "reused"
+    e = ensure_run_dir(load_case("wedge30", ["numerics.dx=0.02", "run.until_depth=0.03"]), d)
+    assert e.status == "rerun" and "[run] changed" in e.message
+    e = ensure_run_dir(load_case("wedge30", ["numerics.dx=0.02", "run.until_depth=0.03", "run.output_every=3"]), d)
+    assert e.status == "rerun"
+
+
+def test_the_plan_says_beforehand_what_ensure_will_do(fake, tmp_path):
+    from ditchsim.sph.ensure import plan_run
+
+    case = load_case("wedge30", CASE)
+    d = tmp_path / "r"
+    assert plan_run(case, d).action == "run"
+    run_case(case, d, progress=False, max_steps=3)
+    assert plan_run(case, d).action == "resume"
+    assert ensure_run_dir(case, d).status == "resumed"
+    assert plan_run(case, d).action == "reuse"
+    _other_code(d)
+    assert plan_run(case, d).action == "rerun" and plan_run(case, d, reuse_any=True).action == "reuse"
+
+
+def test_a_file_system_without_locks_fails_the_run_in_one_line(fake, tmp_path, monkeypatch):
+    import fcntl
+
+    def no_locks(fd, op):
+        raise OSError(38, "Function not implemented")
+
+    monkeypatch.setattr(fcntl, "flock", no_locks)
+    e = ensure_run_dir(load_case("wedge30", CASE), tmp_path / "r")
+    assert e.status == "failed" and "cannot lock the run directory" in e.message and "\n" not in e.message

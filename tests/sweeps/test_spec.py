@@ -54,7 +54,7 @@ def test_latin_hypercube_puts_one_sample_in_every_stratum_of_every_axis():
     ({}, {}, ["[axes]", "empty"]),
     ({"motion.vy": [5.0, -1.0]}, {}, ["point 1", "motion.vy = -1.0"]),
     ({"body.deadrise_deg": [30.0, 95.0]}, {}, ["point 1", "body.deadrise_deg = 95.0"]),
-    ({"motion.vy": [5.0, 5.0]}, {}, ["points 0 and 1 are the same case"]),
+    ({"motion.vy": [5.0, 5.0]}, {}, ["points 0 and 1 are the same run"]),
     ({"motion.vy": [5.0], "motion.vx": [1.0, 2.0]}, {"design": "zip"}, ["zip", "one length"]),
     ({"motion.vy": {"low": 1.0, "high": 2.0}}, {}, ["design = 'lhs'"]),
     ({"motion.vy": {"low": 1.0, "high": 2.0}}, {"design": "lhs"}, ["samples"]),
@@ -65,6 +65,11 @@ def test_latin_hypercube_puts_one_sample_in_every_stratum_of_every_axis():
     ({"motion.vy": [5.0]}, {"metrics": ["first_failure_depth"]}, ["flexible body"]),
     ({"motion.vy": [5.0]}, {"colour": "red"}, ["unknown key sweep.colour"]),
     ({"motion.vy": [5.0]}, {"design": "random"}, ["sweep.design"]),
+    ({"motion.vy": {"low": 1.0, "high": 2.0}, "motion.vx": 1.0}, {"design": "lhs", "samples": 2},
+     ["axes.motion.vx", "sweep.set"]),
+    ({"motion.vy": [5.0]}, {"name": "../../elsewhere"}, ["sweep.name"]),
+    ({"motion.vy": [5.0, 6.0], "motion.kind": ["prescribed", "free_drop"], "motion.mass_per_span": [1.0, 20.0]},
+     {"design": "zip", "metrics": ["C_alpha_eff"], "base": "plate30"}, ["point 1", "C_alpha_eff", "free_drop"]),
 ])
 def test_bad_spec_is_refused_in_one_line_naming_the_key(axes, sweep, words):
     with pytest.raises(InputError) as e:
@@ -96,3 +101,16 @@ def test_the_bundled_envelope_sweep_is_the_issue_grid():
     assert math.isclose(vx[0], 40.0) and math.isclose(vx[-1], 75.0)
     assert math.isclose(vy[0], 1.0) and math.isclose(vy[-1], 25.0)
     assert {p.case.body.alpha_deg for p in pts} == {30.0}
+
+
+def test_runs_that_differ_only_in_their_stop_are_different_points():
+    # [run] is left out of the case hash (a resume may change it) but not out of what a point writes
+    pts = build_points(_spec({"run.until_depth": [0.02, 0.04]}))
+    assert pts[0].hash == pts[1].hash and pts[0].dirname != pts[1].dirname
+
+
+def test_range_values_are_the_values_a_list_would_give():
+    # 0.1 + 2 x 0.1 = 0.30000000000000004 in floating point: the range gives the 0.3 of a list, one run dir
+    a = build_points(_spec({"motion.vx": {"start": 0.1, "stop": 0.3, "step": 0.1}}))
+    b = build_points(_spec({"motion.vx": [0.1, 0.2, 0.3]}))
+    assert [p.dirname for p in a] == [p.dirname for p in b]

@@ -87,6 +87,8 @@ def _free_drop_curves(case: Case, y: np.ndarray) -> dict[str, np.ndarray]:
                             span=1.0, body=b.shape, model=model, gravity=case.physics.gravity)
         # the depth grows monotonically until the body stops; past that, no prediction
         f = np.interp(y, e.depth, e.force, right=np.nan)
+        top = float(e.depth[-1])  # the integration's stop event lands within round-off of the last depth asked
+        f[(y > top) & (y <= top + 1e-9 * max(top, 1e-12))] = e.force[-1]
         out[f"theory, free drop of {m.mass_per_span:g} kg/m, {label}"] = f
     return out
 

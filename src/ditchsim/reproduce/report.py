@@ -109,9 +109,10 @@ def _run_on_cluster(specs, runs_dir: Path, console, progress: bool, retry_failed
                     client=None, scheduler: str | None = None, workers: int | None = None,
                     threads: int = 1) -> list[Outcome]:
     """The runs as Dask tasks (ditchsim.sweeps.cluster): a LocalCluster of ``workers``, or ``scheduler``."""
-    from ditchsim.sweeps.cluster import open_client, run_tasks
+    from ditchsim.sweeps.cluster import check_shared, open_client, run_tasks
 
     runs_dir = Path(runs_dir).resolve()
+    runs_dir.mkdir(parents=True, exist_ok=True)
     outcomes: dict[int, Outcome] = {}
 
     def done(i: int, result, error) -> tuple[bool, str]:
@@ -122,6 +123,7 @@ def _run_on_cluster(specs, runs_dir: Path, console, progress: bool, retry_failed
         return o.ok, f"{o.spec.dirname} {o.status}"
 
     with open_client(scheduler, workers, threads, client) as c:
+        check_shared(c, runs_dir)
         console.print(f"{len(specs)} runs on the Dask cluster at {c.scheduler.address}")
         run_tasks(c, ensure_on_worker, [(s, runs_dir, retry_failed, reuse_any, threads) for s in specs], done,
                   title="reproduce", console=console, progress=progress)

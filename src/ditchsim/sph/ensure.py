@@ -9,7 +9,10 @@ The one reuse rule of ``ditchsim reproduce`` and ``ditchsim sweep`` (and of ``di
 * one that failed before with this code is not re-simulated (it is deterministic and would fail again)
   unless ``retry_failed``;
 * an interrupted run (killed, Ctrl-C, a worker lost) resumes from its newest checkpoint when that
-  checkpoint was written for the same case by the same code; otherwise the run starts again.
+  checkpoint was written for the same case by the same code; otherwise the run starts again;
+* the case hash leaves out ``[run]`` (a resume may change it), so a run whose stop or outputs differ from
+  the case's (:func:`run_keys`: every ``[run]`` key but the checkpoint interval) is neither reused nor
+  resumed: it is re-simulated.
 
 Two processes never work on one run directory at once: the run holds an exclusive lock on ``RUN_DIR/.lock``
 (``fcntl.flock``, released by the kernel when a process dies), so a run that a cluster schedules twice
@@ -32,7 +35,7 @@ from ditchsim.io.checkpoint import latest_checkpoint, load_checkpoint
 from ditchsim.io.rundir import RunDir
 from ditchsim.provenance import code_identity, code_label, same_code
 
-__all__ = ["Ensured", "ensure_run_dir", "run_lock"]
+__all__ = ["Ensured", "Plan", "ensure_run_dir", "plan_run", "run_keys", "run_lock"]
 
 #: what :func:`ensure_run_dir` may return as ``status``; the first five leave a finished run
 STATUSES = ("reused", "ran", "resumed", "rerun", "failed", "missing")
@@ -66,13 +69,83 @@ def run_lock(path: Path) -> Iterator[None]:
     """Hold the exclusive lock of run directory ``path`` (blocks while another process holds it)."""
     import fcntl
 
-    path.mkdir(parents=True, exist_ok=True)
-    fd = os.open(path / ".lock", os.O_RDWR | os.O_CREAT, 0o644)
     try:
-        fcntl.flock(fd, fcntl.LOCK_EX)
+        path.mkdir(parents=True, exist_ok=True)
+        fd = os.open(path / ".lock", os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as exc:
+        raise InputError(f"{path}: cannot create the run directory's lock file ({exc.strerror or exc})") from None
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+        except OSError as exc:
+            raise InputError(f"{path}: cannot lock the run directory ({exc.strerror or exc}); the output "
+                             "directory must be on a file system with locks shared by every worker "
+                             "(on Lustre: mounted with -o flock)") from None
         yield
     finally:
         os.close(fd)  # closing releases the lock
+
+
+#: [run] keys that change nothing a run writes (a resume may change them)
+RUN_KEYS_FREE = ("checkpoint_every_s",)
+
+
+def run_keys(case: Case) -> dict:
+    """The [run] keys that decide what a run writes: its stop and its outputs."""
+    d = case.run.model_dump(mode="python")
+    return {k: v for k, v in d.items() if k not in RUN_KEYS_FREE}
+
+
+def _prior_run_keys(rd: RunDir) -> dict | None:
+    try:
+        return run_keys(rd.read_case())
+    except (InputError, OSError, ValueError):
+        return None
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What :func:`ensure_run_dir` will do with a run directory: ``action`` is reuse | skip (failed before,
+    not retried) | resume | run | rerun; ``reason`` says why; nothing has run yet."""
+
+    action: str
+    reason: str = ""
+    code: dict = field(default_factory=dict)
+    checkpoint: Path | None = None
+
+
+def plan_run(case: Case, path: str | os.PathLike[str], *, retry_failed: bool = False,
+             reuse_any: bool = False) -> Plan:
+    """Decide, from the files alone, what :func:`ensure_run_dir` will do (``ditchsim sweep --dry-run`` shows
+    it); see the module docstring for the rule."""
+    rd = RunDir(Path(path))
+    h = case_hash(case)
+    prior = _read_json(rd.summary)
+    note = ""
+    if prior is not None:
+        same_case = prior.get("case_hash") == h
+        code = prior.get("code") or {}
+        mine = same_code(code)
+        same_run = same_case and _prior_run_keys(rd) == run_keys(case)
+        if same_case and not same_run:
+            note = "[run] changed since the earlier run (its stop or its outputs): re-simulated"
+        elif same_case and prior.get("status") == "completed":
+            if mine:
+                return Plan("reuse", "finished earlier: reused, not re-simulated", code)
+            if reuse_any:
+                return Plan("reuse", f"finished earlier by other code ({code_label(code)}): reused (--reuse-any)",
+                            code)
+            note = f"made by other code ({code_label(code)}): re-simulated"
+        elif same_case and prior.get("status") == "failed" and mine and not retry_failed:
+            return Plan("skip", f"failed earlier (not retried): {prior.get('diagnostic')}", code)
+        elif not same_case:
+            note = "the case changed since the earlier run: re-simulated"
+    if note:
+        return Plan("rerun", note)
+    ck = _resumable(rd, h, case, reuse_any)
+    if ck is not None:
+        return Plan("resume", f"resumed from {ck.name}", checkpoint=ck)
+    return Plan("run")
 
 
 def ensure_run_dir(case: Case, path: str | os.PathLike[str], *, console=None, progress: bool = False,
@@ -86,40 +159,32 @@ def ensure_run_dir(case: Case, path: str | os.PathLike[str], *, console=None, pr
     finished is ``missing``.
     """
     rd = RunDir(Path(path))
-    h = case_hash(case)
-    prior = _read_json(rd.summary)
-    note = ""
-    if prior is not None:
-        same_case = prior.get("case_hash") == h
-        code = prior.get("code") or {}
-        mine = same_code(code)
-        if same_case and prior.get("status") == "completed":
-            if mine:
-                return Ensured(rd.path, "reused", "finished earlier: reused, not re-simulated", code=code)
-            if reuse_any:
-                return Ensured(rd.path, "reused", f"finished earlier by other code ({code_label(code)}): reused "
-                                                  "(--reuse-any)", code=code)
-            note = f"made by other code ({code_label(code)}): re-simulated"
-        elif same_case and prior.get("status") == "failed" and mine and not retry_failed:
-            return Ensured(rd.path, "failed", f"failed earlier (not retried): {prior.get('diagnostic')}",
-                           code=code)
-        elif not same_case:
-            note = "the case changed since the earlier run: re-simulated"
+    pl = plan_run(case, rd.path, retry_failed=retry_failed, reuse_any=reuse_any)
+    if pl.action == "reuse":
+        return Ensured(rd.path, "reused", pl.reason, code=pl.code)
+    if pl.action == "skip":
+        return Ensured(rd.path, "failed", pl.reason, code=pl.code)
     if not simulate:
         return Ensured(rd.path, "missing", "not run yet (--report-only)")
     t0 = time.perf_counter()
-    with run_lock(rd.path):
-        again = _read_json(rd.summary)
-        changed = again is not None and again != prior  # another process ran it while we waited for the lock
-        if not changed:
-            return _simulate(case, rd, h, note, t0, console, progress, reuse_any, memory_limit)
+    prior = _read_json(rd.summary)
+    try:
+        with run_lock(rd.path):
+            again = _read_json(rd.summary)
+            changed = again is not None and again != prior  # another process ran it while we waited
+            if not changed:
+                pl = plan_run(case, rd.path, retry_failed=retry_failed, reuse_any=reuse_any)
+                return _simulate(case, rd, pl, t0, console, progress, memory_limit)
+    except InputError as exc:  # the lock could not be taken
+        return Ensured(rd.path, "failed", str(exc), time.perf_counter() - t0)
     return ensure_run_dir(case, path, console=console, progress=progress, retry_failed=retry_failed,
                           simulate=simulate, reuse_any=reuse_any, memory_limit=memory_limit)
 
 
-def _resumable(rd: RunDir, h: str, reuse_any: bool) -> Path | None:
+def _resumable(rd: RunDir, h: str, case: Case, reuse_any: bool) -> Path | None:
+    """The newest checkpoint of an interrupted run of the same case, [run] and code (None: start afresh)."""
     ck = latest_checkpoint(rd.checkpoints) if rd.checkpoints.is_dir() else None
-    if ck is None or not rd.case_file.is_file():
+    if ck is None or not rd.case_file.is_file() or _prior_run_keys(rd) != run_keys(case):
         return None
     try:
         meta = load_checkpoint(ck, expected_hash=h).meta
@@ -128,25 +193,24 @@ def _resumable(rd: RunDir, h: str, reuse_any: bool) -> Path | None:
     return ck if (same_code(meta.get("code")) or reuse_any) else None
 
 
-def _simulate(case: Case, rd: RunDir, h: str, note: str, t0: float, console, progress: bool, reuse_any: bool,
+def _simulate(case: Case, rd: RunDir, pl: Plan, t0: float, console, progress: bool,
               memory_limit: int | None) -> Ensured:
     from rich.console import Console
 
     from ditchsim.sph.run import _simulation_class, available_memory_bytes, check_memory, run_case
 
     console = console or Console(quiet=True)
-    ck = None if note else _resumable(rd, h, reuse_any)
     try:
         if memory_limit is not None:
             avail = available_memory_bytes()
             limit = int(memory_limit) if avail is None else min(int(memory_limit), avail)
             check_memory(case, int(_simulation_class().estimate_memory(case)), limit)
-        if ck is not None:
+        if pl.action == "resume":
             run_case(case, resume=rd.path, progress=progress, console=console)
-            status, message = "resumed", f"resumed from {ck.name}"
+            status, message = "resumed", pl.reason
         else:
             run_case(case, rd.path, progress=progress, console=console)
-            status, message = ("rerun", note) if note else ("ran", "")
+            status, message = ("rerun", pl.reason) if pl.action == "rerun" else ("ran", "")
     except (InputError, SimulationError) as exc:
         return Ensured(rd.path, "failed", str(exc), time.perf_counter() - t0, code_identity())
     return Ensured(rd.path, status, message, time.perf_counter() - t0, code_identity())

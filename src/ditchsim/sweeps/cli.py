@@ -19,45 +19,38 @@ def _fmt_s(s: float) -> str:
     return f"{s:.0f} s" if s < 120 else (f"{s / 60:.1f} min" if s < 7200 else f"{s / 3600:.1f} h")
 
 
-def dry_run(spec, points, workers: int, out: Path) -> None:
-    """List the points with their estimated particles, memory and time; run nothing."""
-    import json
-
+def dry_run(spec, points, workers: int | None, out: Path, *, retry_failed: bool = False,
+            reuse_any: bool = False) -> None:
+    """List the points with their estimated particles, memory and time, and what a run would do with each
+    (the reuse rule of ditchsim.sph.ensure, from the files alone); run nothing."""
     from rich.console import Console
     from rich.table import Table
 
-    from ditchsim.provenance import same_code
+    from ditchsim.sph.ensure import plan_run
     from ditchsim.sweeps.runner import estimate_point
 
     threads = spec.sweep.threads_per_run
     table = Table(title=f"sweep {spec.name}: {len(points)} points ({spec.sweep.design})", show_lines=False)
     for col in ("point", *(a.key for a in spec.axes), "run directory", "particles", "memory", "steps", "time",
-                "state"):
-        table.add_column(col, justify="right" if col not in ("run directory", "state") else "left")
+                "would"):
+        table.add_column(col, justify="right" if col not in ("run directory", "would") else "left")
     todo, peak = 0.0, 0.0
     for p in points:
         e = estimate_point(p, threads)
-        state = "to run"
-        try:
-            s = json.loads((out / "runs" / p.dirname / "summary.json").read_text(encoding="utf-8"))
-            if s.get("case_hash") == p.hash and s.get("status") == "completed":
-                state = "finished (reused)" if same_code(s.get("code")) else "finished by other code (re-run)"
-            elif s.get("case_hash") == p.hash:
-                state = f"{s.get('status')} (resumes)"
-        except (OSError, ValueError):
-            pass
-        if state == "to run" or "re-run" in state or "resumes" in state:
-            todo += e["time"]
+        pl = plan_run(p.case, out / "runs" / p.dirname, retry_failed=retry_failed, reuse_any=reuse_any)
+        if pl.action in ("run", "rerun", "resume"):
+            todo += e["time"]  # a resume is counted whole: an upper bound
         peak = max(peak, e["memory"])
         table.add_row(str(p.index), *(f"{p.values[a.key]:g}" if isinstance(p.values[a.key], float)
                                      else str(p.values[a.key]) for a in spec.axes),
                       p.dirname, f"{e['particles']:,.0f}", f"{e['memory'] / 2**20:,.0f} MiB",
-                      f"{e['steps']:,.0f}", _fmt_s(e["time"]), state)
-    con = Console(highlight=False)
+                      f"{e['steps']:,.0f}", _fmt_s(e["time"]), pl.action)
+    con = Console(highlight=False, width=max(120, Console().width))
     con.print(table)
+    per = (f"on {workers} workers about {_fmt_s(todo / workers)}" if workers else
+           "on a cluster: this over its number of single-threaded workers")
     con.print(f"to run: {_fmt_s(todo)} of run time at {threads} thread(s) per run (estimate: particles x steps at "
-              f"1.5e6 particle-updates/s per thread); on {workers} workers about {_fmt_s(todo / max(workers, 1))}; "
-              f"largest run {peak / 2**30:.2f} GiB")
+              f"1.5e6 particle-updates/s per thread); {per}; largest run {peak / 2**30:.2f} GiB")
 
 
 def register(app: typer.Typer) -> None:
@@ -71,7 +64,8 @@ def register(app: typer.Typer) -> None:
             "--scheduler", help="Address of a Dask scheduler (tcp://host:8786, tls://...): run on its cluster.",
             show_default=False)] = None,
         workers: Annotated[int | None, typer.Option(
-            "--workers", help="Workers of the local cluster (127.0.0.1; default: one per core).",
+            "--workers", help="Workers of the local cluster (127.0.0.1; default: the usable cores over the "
+                              "SPEC's threads_per_run).",
             show_default=False)] = None,
         out: Annotated[Path | None, typer.Option(
             "--out", help="Output directory (default: sweeps/<sweep name>).", show_default=False)] = None,
@@ -85,8 +79,6 @@ def register(app: typer.Typer) -> None:
         no_progress: Annotated[bool, typer.Option("--no-progress", help="No progress bar.")] = False,
     ) -> None:
         """Run a case over axes of its keys on a Dask cluster; write DIR/sweep.csv (one row per point)."""
-        import os
-
         from ditchsim.sweeps.spec import build_points, bundled_sweeps, load_spec
 
         if list_:
@@ -102,7 +94,10 @@ def register(app: typer.Typer) -> None:
         s = load_spec(spec)
         target = out or Path("sweeps") / s.name
         if dry_run_:
-            dry_run(s, build_points(s), workers or os.cpu_count() or 1, target)
+            from ditchsim.sweeps.cluster import default_workers
+
+            n = None if scheduler else (workers or default_workers(s.sweep.threads_per_run))
+            dry_run(s, build_points(s), n, target, retry_failed=retry_failed, reuse_any=reuse_any)
             return
         from ditchsim.sweeps.runner import run_sweep
 

@@ -29,7 +29,7 @@ from typing import Any
 
 from ditchsim.errors import InputError
 
-__all__ = ["WORKER_LIMIT", "open_client", "run_tasks", "worker_environment"]
+__all__ = ["WORKER_LIMIT", "check_shared", "default_workers", "open_client", "run_tasks", "worker_environment"]
 
 #: at most this many local workers
 WORKER_LIMIT = 256
@@ -55,7 +55,8 @@ def set_task_threads(threads: int) -> int:
 
 
 def worker_memory_limit() -> int | None:
-    """This Dask worker's memory limit [bytes], None outside a worker or without a limit."""
+    """This Dask worker's memory limit [bytes] per task slot (its limit over its threads, since a worker
+    with several threads runs as many runs at once); None outside a worker or without a limit."""
     try:
         from distributed import get_worker
 
@@ -64,15 +65,47 @@ def worker_memory_limit() -> int | None:
         return None
     mm = getattr(w, "memory_manager", None)
     limit = getattr(mm, "memory_limit", None) if mm is not None else getattr(w, "memory_limit", None)
-    return int(limit) if limit else None
+    slots = max(1, int(getattr(getattr(w, "state", None), "nthreads", 1) or 1))
+    return int(limit) // slots if limit else None
+
+
+def usable_cores() -> int:
+    """Cores this process may use (its CPU affinity: a SLURM or cgroup allocation), else os.cpu_count()."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def default_workers(threads: int) -> int:
+    """Local workers by default: the usable cores over the threads of each run."""
+    return max(1, usable_cores() // max(1, int(threads)))
+
+
+def check_shared(client, directory) -> None:
+    """Refuse (one line) a cluster whose workers do not see ``directory``: the runs and sweep.csv must be on a
+    file system that the client and every worker share."""
+    from pathlib import Path
+
+    d = Path(directory).resolve()
+    mark = d / f".ditchsim-shared-{uuid.uuid4().hex[:8]}"
+    mark.write_text("a worker that sees this file shares the output directory\n", encoding="utf-8")
+    try:
+        seen = client.run(os.path.exists, str(mark))
+    finally:
+        mark.unlink(missing_ok=True)
+    blind = [w for w, ok in seen.items() if not ok]
+    if blind:
+        raise InputError(f"--out {str(d.parent)!r} is not visible to {len(blind)} of {len(seen)} workers (first: "
+                         f"{blind[0]}); it must be on a file system shared by the client and every worker")
 
 
 @contextlib.contextmanager
 def open_client(scheduler: str | None = None, workers: int | None = None, threads: int = 1,
-                client=None) -> Iterator:
+                client=None, timeout: str = "30s") -> Iterator:
     """A ``distributed.Client``: ``client`` as given, one to ``scheduler`` (an address such as
     ``tcp://head:8786`` or ``tls://...``; TLS settings come from Dask's configuration), or a LocalCluster of
-    ``workers`` processes (default: one per core) on 127.0.0.1. Closes what it opened."""
+    ``workers`` processes on 127.0.0.1 (default :func:`default_workers`). Closes what it opened."""
     if client is not None:
         yield client
         return
@@ -84,7 +117,7 @@ def open_client(scheduler: str | None = None, workers: int | None = None, thread
         raise InputError("--scheduler and --workers exclude each other: a scheduler's cluster has its own workers")
     if scheduler is not None:
         try:
-            c = Client(scheduler, timeout="30s")
+            c = Client(scheduler, timeout=timeout)
         except (OSError, TimeoutError, ValueError) as exc:
             raise InputError(f"--scheduler {scheduler!r}: cannot connect ({exc})") from None
         try:
@@ -92,14 +125,14 @@ def open_client(scheduler: str | None = None, workers: int | None = None, thread
         finally:
             c.close()
         return
-    n = (os.cpu_count() or 1) if workers is None else workers
+    n = default_workers(threads) if workers is None else workers
     if not 1 <= n <= WORKER_LIMIT:
         raise InputError(f"--workers = {n}: allowed 1 to {WORKER_LIMIT}")
     logging.getLogger("distributed").setLevel(logging.ERROR)
     with open(os.devnull, "w") as null, contextlib.redirect_stderr(null):  # bokeh's "no dashboard" notice
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                                dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
-                               env=worker_environment(threads))
+                               env=worker_environment(threads), preload=["ditchsim.sweeps.worker_setup"])
     try:
         c = Client(cluster)
         try:
@@ -149,9 +182,14 @@ def run_tasks(client, fn: Callable[[Any], Any], args: Sequence[Any], on_done: Ca
                 done, pending = wait(list(pending), timeout=0.5, return_when="FIRST_COMPLETED")
             except TimeoutError:  # nothing finished in the last half second: redraw
                 done = set()
+            except Exception:  # wait() raises as soon as a future was cancelled (a lost scheduler connection)
+                done = {f for f in pending if f.done()}
+                pending -= done
             for f in done:
                 i = futures[f]
                 try:
+                    if f.cancelled():
+                        raise RuntimeError(f"the task was cancelled by the cluster ({f.status})")
                     result, error = f.result(), None
                 except Exception as exc:  # the cluster gave up on the task, or the task itself crashed
                     result, error = None, exc

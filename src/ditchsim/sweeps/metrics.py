@@ -110,10 +110,16 @@ def columns(names: list[str]) -> list[str]:
     return [c for n in names for c in METRICS[n].columns]
 
 
-def collect(names: list[str], path: Path, case: Case, summary: dict) -> dict[str, float]:
-    """The metrics ``names`` of the finished run in ``path``, by column."""
+def collect(names: list[str], path: Path, case: Case, summary: dict) -> tuple[dict[str, float], list[str]]:
+    """The metrics ``names`` of the finished run in ``path``, by column, and what could not be read (a metric
+    that fails leaves its cells empty; the run itself stays completed)."""
     out: dict[str, float] = {}
+    problems: list[str] = []
     for n in names:
         m = METRICS[n]
-        out.update(zip(m.columns, m.read(path, case, summary), strict=True))
-    return out
+        try:
+            out.update(zip(m.columns, m.read(path, case, summary), strict=True))
+        except Exception as exc:  # a metric must never lose a finished run; its reason goes into the row
+            out.update(dict.fromkeys(m.columns, math.nan))
+            problems.append(f"metric {n} could not be read: {type(exc).__name__}: {exc}")
+    return out, problems

@@ -25,7 +25,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import tomli_w
+
 from ditchsim.cases import validate_case
+from ditchsim.errors import InputError
 from ditchsim.io.atomic import atomic_write_text
 from ditchsim.sweeps.metrics import collect, columns
 from ditchsim.sweeps.spec import Point, SweepSpec, build_points
@@ -70,9 +73,13 @@ def run_point(task: PointTask) -> dict[str, Any]:
                            "wall_s": e.wall_s}
     if e.ok:
         try:
-            row.update(collect(list(task.metrics), Path(task.path), case, RunDir(Path(task.path)).read_summary()))
-        except (OSError, ValueError, KeyError) as exc:
-            row.update(status="failed", message=f"metrics could not be read: {exc}")
+            summary = RunDir(Path(task.path)).read_summary()
+        except (OSError, ValueError, InputError) as exc:
+            return {**row, "status": "failed", "message": f"summary.json could not be read: {exc}"}
+        values, problems = collect(list(task.metrics), Path(task.path), case, summary)
+        row.update(values)
+        if problems:
+            row["message"] = "; ".join([*([e.message] if e.message else []), *problems])
     return row
 
 
@@ -156,14 +163,14 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, client=None, scheduler: str |
     LocalCluster of ``workers``) and write ``out/sweep.csv``; see the module docstring."""
     from rich.console import Console
 
-    from ditchsim.sweeps.cluster import open_client, run_tasks
+    from ditchsim.sweeps.cluster import check_shared, open_client, run_tasks
 
     console = console or Console(highlight=False)
     points = build_points(spec)  # every point validated before anything is written or run
     out = Path(out)
     (out / "runs").mkdir(parents=True, exist_ok=True)
-    if spec.path is not None:
-        atomic_write_text(out / "sweep.toml", spec.path.read_text(encoding="utf-8"))
+    atomic_write_text(out / "sweep.toml", spec.path.read_text(encoding="utf-8") if spec.path is not None
+                      else "# the SPEC, given from Python\n" + tomli_w.dumps(spec.as_dict()))
     header = sweep_columns(spec)
     rows: dict[int, dict[str, Any]] = {}
     t0 = time.perf_counter()
@@ -188,13 +195,17 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, client=None, scheduler: str |
             console.print(f"[red]point {p.index} failed[/red]: {row.get('message', '')}")
         return ok, f"point {p.index} {row['outcome']}"
 
+    local = client is None and scheduler is None
     try:
         with open_client(scheduler, workers, spec.sweep.threads_per_run, client) as c:
+            check_shared(c, out / "runs")
             run_tasks(c, run_point, tasks, done, title="sweep", console=console, progress=progress)
     except KeyboardInterrupt:
         flush()  # the points finished so far; running ones keep their checkpoints
-        console.print(f"sweep {spec.name} interrupted: {len(rows)} of {len(points)} points done; the same "
-                      "command continues (finished runs are reused, interrupted ones resume)")
+        where = ("the local workers stopped with it" if local else
+                 "runs already started on the cluster's workers go on to their end")
+        console.print(f"sweep {spec.name} interrupted: {len(rows)} of {len(points)} points done ({where}); the "
+                      "same command continues: finished runs are reused, interrupted ones resume")
         raise
     flush()
     return SweepResult(out, points, [rows[i] for i in sorted(rows)], header, time.perf_counter() - t0)

@@ -27,7 +27,9 @@ hash, and a sweep.csv row per run directory).
 
 from __future__ import annotations
 
+import hashlib
 import itertools
+import json
 import math
 import tomllib
 from dataclasses import dataclass
@@ -39,6 +41,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from ditchsim.cases import Case, case_hash, load_case, parse_override
 from ditchsim.errors import InputError
+from ditchsim.sph.ensure import run_keys
 
 __all__ = ["Point", "SweepSection", "SweepSpec", "build_points", "bundled_sweeps", "load_spec"]
 
@@ -52,7 +55,8 @@ class SweepSection(BaseModel):
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
-    name: str = Field(..., min_length=1, description="Sweep name: the default output directory sweeps/<name>")
+    name: str = Field(..., min_length=1, max_length=100, pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$",
+                      description="Sweep name (letters, digits, _ . -): the default output directory sweeps/<name>")
     description: str = Field("", description="One line on what the sweep asks")
     base: str = Field(..., min_length=1, description="Base case: bundled name or case file (relative to SPEC)")
     set: list[str] = Field(default_factory=list, description="section.key=value overrides of every point")
@@ -84,6 +88,13 @@ class SweepSpec:
     def name(self) -> str:
         return self.sweep.name
 
+    def as_dict(self) -> dict[str, Any]:
+        """The SPEC as TOML data (what a SPEC file holding it would say)."""
+        axes: dict[str, Any] = {}
+        for a in self.axes:
+            axes[a.key] = {"low": a.bounds[0], "high": a.bounds[1]} if a.bounds is not None else list(a.values)
+        return {"sweep": self.sweep.model_dump(mode="python"), "axes": axes}
+
     def base_path(self) -> str:
         """The base case as :func:`ditchsim.cases.load_case` takes it (a file relative to the SPEC)."""
         b = self.sweep.base
@@ -100,12 +111,13 @@ class Point:
     index: int
     values: dict[str, Any]
     case: Case
-    hash: str
+    hash: str  # ditchsim.cases.case_hash: the physics (what a checkpoint must match)
+    key: str  # the physics and the [run] keys that decide what the run writes (ditchsim.sph.ensure.run_keys)
 
     @property
     def dirname(self) -> str:
-        """Its run directory under DIR/runs: the case name and the first 12 hex digits of the case hash."""
-        return f"{self.case.case.name}-{self.hash[:12]}"
+        """Its run directory under DIR/runs: the case name and 12 hex digits of :attr:`key`."""
+        return f"{self.case.case.name}-{self.key[:12]}"
 
 
 def _where(src: str, what: str) -> str:
@@ -134,6 +146,12 @@ def _number(src: str, key: str, name: str, v: Any) -> float:
     return float(v)
 
 
+def _tidy(v: float) -> float:
+    """A range value rounded to 12 significant digits: 0.1 + 2 x 0.1 is the 0.3 a list would give (the same
+    case, the same run directory)."""
+    return float(f"{v:.12g}")
+
+
 def _axis(src: str, key: str, raw: Any, design: str) -> Axis:
     key = _check_key(src, key)
     if isinstance(raw, list):
@@ -143,6 +161,9 @@ def _axis(src: str, key: str, raw: Any, design: str) -> Axis:
             raise InputError(_where(src, f"axes.{key} is a list, but design = 'lhs' needs {{low, high}}"))
         return Axis(key, tuple(raw))
     if not isinstance(raw, dict):
+        if design == "lhs":
+            raise InputError(_where(src, f"axes.{key} = {raw!r}: design = 'lhs' needs {{low, high}} (a fixed "
+                                         "value goes into sweep.set)"))
         return Axis(key, (raw,))  # one value
     given = set(raw)
     forms = ({"start", "stop", "num"}, {"start", "stop", "step"}, {"low", "high"})
@@ -167,7 +188,7 @@ def _axis(src: str, key: str, raw: Any, design: str) -> Axis:
             if start != stop:
                 raise InputError(_where(src, f"axes.{key}: num = 1 needs start = stop"))
             return Axis(key, (start,))
-        return Axis(key, tuple(start + (stop - start) * i / (num - 1) for i in range(num)))
+        return Axis(key, tuple(_tidy(start + (stop - start) * i / (num - 1)) for i in range(num)))
     step = _number(src, key, "step", raw["step"])
     if not step > 0 or stop < start:
         raise InputError(_where(src, f"axes.{key}: a range needs step > 0 and stop >= start "
@@ -175,7 +196,7 @@ def _axis(src: str, key: str, raw: Any, design: str) -> Axis:
     n = int(math.floor((stop - start) / step + 1e-9)) + 1
     if n > MAX_POINTS:
         raise InputError(_where(src, f"axes.{key}: {n} values; allowed at most {MAX_POINTS}"))
-    return Axis(key, tuple(start + i * step for i in range(n)))
+    return Axis(key, tuple(_tidy(start + i * step) for i in range(n)))
 
 
 def _pydantic_line(src: str, exc: ValidationError) -> str:
@@ -285,11 +306,13 @@ def build_points(spec: SweepSpec) -> list[Point]:
             shown = ", ".join(f"{k} = {v!r}" for k, v in values.items())
             raise InputError(_where(src, f"point {i} ({shown}): {exc}")) from None
         h = case_hash(case)
-        if h in seen:
-            raise InputError(_where(src, f"points {seen[h]} and {i} are the same case (repeated axis values)"))
-        seen[h] = i
-        points.append(Point(i, values, case, h))
+        key = hashlib.sha256((h + json.dumps(run_keys(case), sort_keys=True)).encode()).hexdigest()
+        if key in seen:
+            raise InputError(_where(src, f"points {seen[key]} and {i} are the same run (repeated axis values)"))
+        seen[key] = i
+        points.append(Point(i, values, case, h, key))
     from ditchsim.sweeps.metrics import check_metrics
 
-    check_metrics(spec.sweep.metrics, points[0].case, src)
+    for p in points:
+        check_metrics(spec.sweep.metrics, p.case, f"{src}: point {p.index}" if len(points) > 1 else src)
     return points
