@@ -4,8 +4,8 @@ For a wall or body particle w with fluid neighbours f (Adami et al. 2012, J. Com
 
     p_w = [ sum_f p_f W_wf + (g - a_w) . sum_f rho_f r_wf W_wf ] / sum_f W_wf,    r_wf = r_w - r_f,
 
-where g is the gravity vector (0, -g) and a_w the wall acceleration (zero for the tank, the body's
-acceleration for a moving body), so that an accelerating body feels the right pressure. The dummy density
+where g is the gravity vector (0, -g) and a_w the wall acceleration (zero for the tank, each body particle's
+own acceleration for a moving body), so that an accelerating body feels the right pressure. The dummy density
 follows from the inverse EOS, rho_w = rho0 (1 + p_w/B)^(1/7). A dummy particle with no fluid neighbour gets
 p_w = 0. The tank walls carry kind 1, the body kind 2; their velocities (prescribed) enter the continuity
 equation and the artificial viscosity, so the walls are free-slip apart from that viscosity.
@@ -21,9 +21,10 @@ from ditchsim.sph.neighbours import row_span
 
 
 @njit(cache=True, fastmath=False, parallel=True, error_model="numpy")
-def extrapolate_wall_pressure(x, y, rho, p, kind, cell, cell_start, ncx, ncy, h, kid, rho0, b, g,
-                              body_ax, body_ay, p_floor, use_floor):
-    """Overwrite ``p`` and ``rho`` of every wall (1) and body (2) particle from its fluid neighbours.
+def extrapolate_wall_pressure(x, y, rho, p, kind, pid, cell, cell_start, ncx, ncy, h, kid, rho0, b, g,
+                              b0, body_ax, body_ay, p_floor, use_floor):
+    """Overwrite ``p`` and ``rho`` of every wall (1) and body (2) particle from its fluid neighbours; a body
+    particle's own acceleration is ``body_a*[pid - b0]`` (module :mod:`ditchsim.sph.body`).
 
     Reads only fluid p and rho, writes only dummy entries, so the loop is race-free and deterministic.
     """
@@ -37,8 +38,8 @@ def extrapolate_wall_pressure(x, y, rho, p, kind, cell, cell_start, ncx, ncy, h,
         gx = 0.0
         gy = -g
         if ki == 2:
-            gx -= body_ax
-            gy -= body_ay
+            gx -= body_ax[pid[i] - b0]
+            gy -= body_ay[pid[i] - b0]
         xi = x[i]
         yi = y[i]
         sw = 0.0

@@ -77,27 +77,30 @@ def exclude_spray(rho, kind, x, y, vx, vy, rho_lo, x_lo, x_hi, y_top, park_x, pa
 
 
 @njit(cache=True, fastmath=False, parallel=True)
-def drift(x, y, vx, vy, kind, dt, body_dx, body_dy, body_vx, body_vy):
-    """Fluid: r += dt v. Body particles (kind 2): r += body displacement, v = body velocity."""
+def drift(x, y, vx, vy, kind, pid, dt, b0, body_dx, body_dy, body_vx, body_vy):
+    """Fluid: r += dt v. Body particles (kind 2): r += their displacement over the step, v = their velocity,
+    per particle (``body_*[pid - b0]``: module :mod:`ditchsim.sph.body`)."""
     for i in prange(x.shape[0]):
         k = kind[i]
         if k == 0:
             x[i] += dt * vx[i]
             y[i] += dt * vy[i]
         elif k == 2:
-            x[i] += body_dx
-            y[i] += body_dy
-            vx[i] = body_vx
-            vy[i] = body_vy
+            j = pid[i] - b0
+            x[i] += body_dx[j]
+            y[i] += body_dy[j]
+            vx[i] = body_vx[j]
+            vy[i] = body_vy[j]
 
 
 @njit(cache=True, fastmath=False, parallel=True)
-def set_body_velocity(vx, vy, kind, body_vx, body_vy):
-    """Velocity of the body particles (kind 2) for the rate evaluation."""
+def set_body_velocity(vx, vy, kind, pid, b0, body_vx, body_vy):
+    """Velocity of the body particles (kind 2) for the rate evaluation, per particle (``body_v*[pid - b0]``)."""
     for i in prange(vx.shape[0]):
         if kind[i] == 2:
-            vx[i] = body_vx
-            vy[i] = body_vy
+            j = pid[i] - b0
+            vx[i] = body_vx[j]
+            vy[i] = body_vy[j]
 
 
 @njit(cache=True, fastmath=False)

@@ -16,9 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ditchsim.bodies.motion import FreeDrop, motion_from_case
+from ditchsim.bodies.motion import motion_from_case
 from ditchsim.errors import SimulationError
 from ditchsim.sph import boundary, eos, equations, forces, integrator, neighbours, probes, shifting
+from ditchsim.sph.body import Body, body_from_case
 from ditchsim.sph.kernels import kernel_id
 from ditchsim.sph.layout import (
     Layout,
@@ -104,15 +105,25 @@ def sound_speed_for(case, layout: Layout) -> SoundSpeedChoice:
     return choose_sound_speed(max(vmax, v_entry), factor, v_entry=v_entry, deadrise=beta, given=given)
 
 
+class _NoBody:
+    """What the kernels get in a tank without a body: no body particles, empty kinematics."""
+
+    b0 = 0
+    pdx = pdy = pvx = pvy = pax = pay = np.zeros(0)
+
+
+_NO_BODY = _NoBody()
+
+
 class Simulation:
-    """2D weakly-compressible SPH simulation of a tank, its water and one rigid body."""
+    """2D weakly-compressible SPH simulation of a tank, its water and a body (module :mod:`ditchsim.sph.body`:
+    prescribed or free, with its kinematics per particle)."""
 
     def __init__(self, case, layout: Layout, scheme: SchemeConfig, c0_reason: str,
                  fluid: np.ndarray, wall: np.ndarray, body: np.ndarray):
         self.case = case
         self.layout = layout
         self.scheme = scheme
-        self.motion = motion_from_case(case.motion) if layout.body is not None else None
         nf, nw, nb = len(fluid), len(wall), len(body)
         n = nf + nw + nb
         pos = np.concatenate([fluid, wall, body]) if n else np.zeros((0, 2))
@@ -147,26 +158,17 @@ class Simulation:
         self.n_fluid, self.n_wall, self.n_body = nf, nw, nb
         self.t = 0.0
         self.step_count = 0
-        # body kinematics: displacement from the start, velocity, acceleration (y up), last force
-        self.body_disp = np.zeros(2)
-        self.body_vel = np.zeros(2)
-        self.body_acc = np.zeros(2)
-        self.force = np.zeros(2)
-        if self.motion is not None:
-            if isinstance(self.motion, FreeDrop):
-                self.body_vel[:] = (self.motion.vx, -self.motion.vy)
-                self.body_acc[:] = (0.0, -scheme.gravity)
-            else:
-                self.body_vel[:] = self.motion.velocity(0.0)
-                self.body_acc[:] = self.motion.acceleration(0.0)
+        # the body (prescribed or free): its particles are the last block, ids nf + nw ... n - 1
+        self.body: Body | None = body_from_case(case, nb, nf + nw, scheme.gravity) if nb else None
+        self.force = np.zeros(2)  # N/m, the water's force on the body, from the last momentum pass
         self._low0 = layout.body.lowest_point() if layout.body is not None else np.zeros(2)
         self._probe0 = (probes.points_along(layout.body.lower_face(), int(case.run.probes))
                         if layout.body is not None else np.zeros((0, 2)))
-        integrator.set_body_velocity(self.vx, self.vy, self.kind, self.body_vel[0], self.body_vel[1])
+        self._set_body_velocity()
         self._sort()
         self._momentum()
-        if isinstance(self.motion, FreeDrop):  # the first kick of a free body uses the initial water force
-            self.body_acc[1] = self.force[1] / self.motion.mass_per_span - scheme.gravity
+        if self.body is not None:
+            self.body.start(self.force)
         self.dt_next = self._stable_dt()
         self.dt_min = math.inf
         self.dt_max = 0.0
@@ -249,9 +251,10 @@ class Simulation:
         use_floor = s.p_floor is not None
         pf = s.p_floor if use_floor else 0.0
         eos.fluid_pressure(self.rho, self.kind, self.p, s.rho0, s.b, pf, use_floor)
-        boundary.extrapolate_wall_pressure(self.x, self.y, self.rho, self.p, self.kind, c.cell_sorted,
+        b = self.body or _NO_BODY
+        boundary.extrapolate_wall_pressure(self.x, self.y, self.rho, self.p, self.kind, self.pid, c.cell_sorted,
                                            c.cell_start, g.ncx, g.ncy, s.h, s.kid, s.rho0, s.b, s.gravity,
-                                           self.body_acc[0], self.body_acc[1], pf, use_floor)
+                                           b.b0, b.pax, b.pay, pf, use_floor)
 
     def _momentum(self) -> None:
         """EOS, dummy pressures and the momentum pass; also the body force."""
@@ -266,7 +269,7 @@ class Simulation:
     def _stable_dt(self) -> float:
         s = self.scheme
         dt = integrator.stable_dt(self.ax, self.ay, self.mu, self.kind, s.h, s.c0, s.alpha, s.cfl)
-        vb = float(np.hypot(*self.body_vel))
+        vb = self.body.max_speed() if self.body is not None else 0.0
         if vb > 0.0:  # a fast body moving into still water: its speed adds to the acoustic one
             dt = min(dt, s.cfl * s.h / (s.c0 + vb))
         return dt
@@ -279,20 +282,11 @@ class Simulation:
                                   f"is not positive and finite (accelerations blew up)")
         half = 0.5 * dt
         integrator.kick(self.vx, self.vy, self.ax, self.ay, self.kind, half)
-        ddx = ddy = 0.0
-        m = self.motion
-        if m is not None:
-            if isinstance(m, FreeDrop):
-                self.body_vel[1] += half * self.body_acc[1]
-                ddx, ddy = dt * self.body_vel[0], dt * self.body_vel[1]
-            else:
-                d0, d1 = m.displacement(self.t), m.displacement(self.t + dt)
-                ddx, ddy = d1[0] - d0[0], d1[1] - d0[1]
-                self.body_vel[:] = m.velocity(self.t + half)
-                self.body_acc[:] = m.acceleration(self.t + dt)
-            self.body_disp += (ddx, ddy)
-        integrator.drift(self.x, self.y, self.vx, self.vy, self.kind, dt, ddx, ddy,
-                         self.body_vel[0], self.body_vel[1])
+        if self.body is not None:
+            self.body.begin_step(self.t, dt)
+        b = self.body or _NO_BODY
+        integrator.drift(self.x, self.y, self.vx, self.vy, self.kind, self.pid, dt, b.b0, b.pdx, b.pdy, b.pvx,
+                         b.pvy)
         self.t += dt
         self.step_count += 1
         self._sort()
@@ -305,20 +299,37 @@ class Simulation:
                                  DENSITY_BOUNDS[0] * self.scheme.rho0, lay.tank_x0, lay.tank_x1, lay.top, *self._park)
         self._momentum()
         integrator.kick(self.vx, self.vy, self.ax, self.ay, self.kind, half)
-        if m is not None and not isinstance(m, FreeDrop):
-            self.body_vel[:] = m.velocity(self.t)
-            integrator.set_body_velocity(self.vx, self.vy, self.kind, self.body_vel[0], self.body_vel[1])
-        if isinstance(m, FreeDrop):
-            self.body_acc[1] = self.force[1] / m.mass_per_span - self.scheme.gravity
-            self.body_vel[1] += half * self.body_acc[1]
-            integrator.set_body_velocity(self.vx, self.vy, self.kind, self.body_vel[0], self.body_vel[1])
+        if self.body is not None:
+            self.body.end_step(self.t, dt, self.force)
+            self._set_body_velocity()
         self.dt_next = self._stable_dt()
         self.dt_min = min(self.dt_min, dt)
         self.dt_max = max(self.dt_max, dt)
         if self.step_count % 25 == 0 or not math.isfinite(self.dt_next):
             self.health()
-        return StepResult(self.t, dt, self.depth, float(self.force[0]), float(self.force[1]),
-                          float(self.body_vel[0]), float(self.body_vel[1]))
+        v = self.body.vel if self.body is not None else (0.0, 0.0)
+        return StepResult(self.t, dt, self.depth, float(self.force[0]), float(self.force[1]), float(v[0]),
+                          float(v[1]))
+
+    def _set_body_velocity(self) -> None:
+        b = self.body or _NO_BODY
+        integrator.set_body_velocity(self.vx, self.vy, self.kind, self.pid, b.b0, b.pvx, b.pvy)
+
+    # the rigid body's kinematics (y up), zero without a body
+    @property
+    def body_disp(self) -> np.ndarray:
+        """Displacement of the body's reference point since t = 0 [m]."""
+        return self.body.disp if self.body is not None else np.zeros(2)
+
+    @property
+    def body_vel(self) -> np.ndarray:
+        """Velocity of the body [m/s]."""
+        return self.body.vel if self.body is not None else np.zeros(2)
+
+    @property
+    def body_acc(self) -> np.ndarray:
+        """Acceleration of the body [m/s^2]."""
+        return self.body.acc if self.body is not None else np.zeros(2)
 
     # ---------------------------------------------------------------- queries
     @property
@@ -411,7 +422,7 @@ class Simulation:
         out["kind"] = self.kind.copy()
         out["pid"] = self.pid.copy()
         out["scalars"] = np.array([self.t, float(self.step_count), self.dt_next, self.dt_min, self.dt_max])
-        out["body"] = np.concatenate([self.body_disp, self.body_vel, self.body_acc, self.force])
+        out["body"] = np.concatenate([self.body.state() if self.body is not None else np.zeros(6), self.force])
         return out
 
     @classmethod
@@ -429,7 +440,9 @@ class Simulation:
         t, step, dt_next, dt_min, dt_max = (float(v) for v in arrays["scalars"])
         sim.t, sim.step_count, sim.dt_next, sim.dt_min, sim.dt_max = t, int(step), dt_next, dt_min, dt_max
         b = np.asarray(arrays["body"], dtype=np.float64)
-        sim.body_disp[:], sim.body_vel[:], sim.body_acc[:], sim.force[:] = b[0:2], b[2:4], b[4:6], b[6:8]
+        if sim.body is not None:
+            sim.body.restore(b[0:6])
+        sim.force[:] = b[6:8]
         # rebuild the derived fields (cell list, pressures) of the restored order exactly as a step would
         sim.cells.build(sim.x, sim.y)
         sim._pressures()

@@ -1,0 +1,149 @@
+"""Bodies in the SPH water: one interface for a prescribed, a free and (next) a flexible body.
+
+A body owns the last block of the particle arrays: its dummy particles, with particle ids ``b0`` to
+``b0 + n - 1``. The SPH step (:meth:`ditchsim.sph.simulation.Simulation.step`, kick-drift-kick) talks to it
+in three places, and the wall kernels read its kinematics *per particle*, from structure-of-arrays indexed
+by ``pid - b0`` (so that an elastic body, whose particles move differently, needs no other kernel):
+
+1. :meth:`Body.begin_step` ``(t, dt)``, before the drift: the displacement of every body particle over the
+   step (``pdx``, ``pdy``), its velocity at mid-step (``pvx``, ``pvy``), and the acceleration that the wall
+   pressure extrapolation (Adami et al. 2012, Eq. 27) uses at the end of the step (``pax``, ``pay``);
+2. the water's force on the body, from the momentum pass, in between;
+3. :meth:`Body.end_step` ``(t, dt, force)``, after the second kick: the velocity at the end of the step
+   (a free body integrates its equation of motion here), written into ``pvx``, ``pvy`` for the next rate
+   evaluation.
+
+Besides, a body gives the displacement of its reference point (``disp``: the depth and the probes follow
+it), its fastest speed (the time step), and the few numbers a checkpoint needs to continue bit for bit.
+
+* :class:`PrescribedBody`: a rigid translation by a motion law (constant velocity or a time table);
+* :class:`FreeBody`: a rigid body of mass M per span falling freely, M dV/dt = F_y - M g (paper Eqs 1-5),
+  integrated by the same kick-drift-kick as the water; its forward speed stays constant.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ditchsim.bodies.motion import FreeDrop, motion_from_case
+
+__all__ = ["Body", "FreeBody", "PrescribedBody", "body_from_case"]
+
+
+class Body:
+    """A body's kinematics: per particle (SoA, index ``pid - b0``) and of its reference point.
+
+    The rigid bodies below keep one displacement, velocity and acceleration (``disp``, ``vel``, ``acc``; y up)
+    and copy them to every particle; the arrays are per particle so that a flexible body fits the same
+    kernels.
+    """
+
+    def __init__(self, n: int, b0: int) -> None:
+        self.n, self.b0 = int(n), int(b0)
+        self.disp = np.zeros(2)  # m, of the reference point since t = 0
+        self.vel = np.zeros(2)  # m/s
+        self.acc = np.zeros(2)  # m/s^2
+        self.pdx, self.pdy = np.zeros(self.n), np.zeros(self.n)  # m, displacement over the step
+        self.pvx, self.pvy = np.zeros(self.n), np.zeros(self.n)  # m/s
+        self.pax, self.pay = np.zeros(self.n), np.zeros(self.n)  # m/s^2, what the wall pressure uses in a step
+
+    # --- the rigid bodies' copy to the particles --------------------------------------------------------
+    def _spread_velocity(self) -> None:
+        self.pvx.fill(self.vel[0])
+        self.pvy.fill(self.vel[1])
+
+    def _spread_step(self, ddx: float, ddy: float) -> None:
+        self.disp += (ddx, ddy)
+        self.pdx.fill(ddx)
+        self.pdy.fill(ddy)
+        self._spread_velocity()
+        self.pax.fill(self.acc[0])
+        self.pay.fill(self.acc[1])
+
+    # --- the interface --------------------------------------------------------------------------------
+    def start(self, force: np.ndarray) -> None:
+        """After the first momentum pass at t = 0, with the water's force [N/m] on the body."""
+
+    def begin_step(self, t: float, dt: float) -> None:
+        """Before the drift over [t, t + dt]: displacements, mid-step velocity, end-of-step acceleration."""
+        raise NotImplementedError
+
+    def end_step(self, t: float, dt: float, force: np.ndarray) -> None:
+        """After the second kick (t is the end of the step): the velocity at t, from the water's force."""
+        raise NotImplementedError
+
+    def max_speed(self) -> float:
+        """The fastest body particle [m/s] (its speed adds to c0 in the time step)."""
+        return float(np.hypot(*self.vel))
+
+    def state(self) -> np.ndarray:
+        """What a checkpoint keeps to continue bit for bit: displacement, velocity, acceleration."""
+        return np.concatenate([self.disp, self.vel, self.acc])
+
+    def restore(self, b: np.ndarray) -> None:
+        """Continue from :meth:`state`."""
+        b = np.asarray(b, dtype=np.float64)
+        self.disp[:], self.vel[:], self.acc[:] = b[0:2], b[2:4], b[4:6]
+        self._spread_velocity()
+        self.pax.fill(self.acc[0])
+        self.pay.fill(self.acc[1])
+
+
+class PrescribedBody(Body):
+    """A rigid body translated by a motion law (:mod:`ditchsim.bodies.motion`): velocity, displacement and
+    acceleration come from the law at the step's times, never from the water."""
+
+    def __init__(self, n: int, b0: int, motion) -> None:
+        super().__init__(n, b0)
+        self.motion = motion
+        self.vel[:] = motion.velocity(0.0)
+        self.acc[:] = motion.acceleration(0.0)
+        self._spread_step(0.0, 0.0)
+
+    def begin_step(self, t: float, dt: float) -> None:
+        m = self.motion
+        d0, d1 = m.displacement(t), m.displacement(t + dt)
+        self.vel[:] = m.velocity(t + 0.5 * dt)
+        self.acc[:] = m.acceleration(t + dt)
+        self._spread_step(d1[0] - d0[0], d1[1] - d0[1])
+
+    def end_step(self, t: float, dt: float, force: np.ndarray) -> None:
+        self.vel[:] = self.motion.velocity(t)
+        self._spread_velocity()
+
+
+class FreeBody(Body):
+    """A rigid body of mass ``mass_per_span`` [kg/m] entering freely: M dV_y/dt = F_y - M g, by the solver's
+    kick-drift-kick (half kick, drift, force, half kick); the forward speed stays constant."""
+
+    def __init__(self, n: int, b0: int, motion: FreeDrop, gravity: float) -> None:
+        super().__init__(n, b0)
+        self.mass, self.gravity = float(motion.mass_per_span), float(gravity)
+        self.vel[:] = (motion.vx, -motion.vy)
+        self.acc[:] = (0.0, -self.gravity)
+        self._spread_step(0.0, 0.0)
+
+    def _update_acc(self, force: np.ndarray) -> None:
+        self.acc[1] = force[1] / self.mass - self.gravity
+
+    def start(self, force: np.ndarray) -> None:
+        self._update_acc(force)  # the first half kick uses the initial water force
+
+    def begin_step(self, t: float, dt: float) -> None:
+        self.vel[1] += 0.5 * dt * self.acc[1]
+        self._spread_step(dt * self.vel[0], dt * self.vel[1])
+
+    def end_step(self, t: float, dt: float, force: np.ndarray) -> None:
+        self._update_acc(force)
+        self.vel[1] += 0.5 * dt * self.acc[1]
+        self._spread_velocity()
+
+
+def body_from_case(case, n: int, b0: int, gravity: float) -> Body | None:
+    """The body of ``case`` (None for a tank without one), owning particles ``b0`` to ``b0 + n - 1``."""
+    if case.body.shape == "none":
+        return None
+    motion = motion_from_case(case.motion)
+    if isinstance(motion, FreeDrop):
+        return FreeBody(n, b0, motion, gravity)
+    return PrescribedBody(n, b0, motion)
