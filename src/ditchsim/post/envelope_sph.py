@@ -309,10 +309,10 @@ class CAlphaFit:
 
     def formula(self) -> str:
         """The fitted law as text, with the standard errors."""
-        a = f"({self.a:.5g} +- {self.a_stderr:.2g})"
+        a = f"({self.a:.3f} +- {self.a_stderr:.3f})"
         if self.model == "const":
             return f"C_alpha = {a}"
-        return f"C_alpha = {a} + ({self.b:.5g} +- {self.b_stderr:.2g}) {FIT_MODELS[self.model][1]}"
+        return f"C_alpha = {a} + ({self.b:.3f} +- {self.b_stderr:.3f}) {FIT_MODELS[self.model][1]}"
 
     def summary(self) -> str:
         """One line: the law, the residual scatter, chi^2 per degree of freedom, n and the range of r."""

@@ -128,10 +128,12 @@ def open_client(scheduler: str | None = None, workers: int | None = None, thread
     n = default_workers(threads) if workers is None else workers
     if not 1 <= n <= WORKER_LIMIT:
         raise InputError(f"--workers = {n}: allowed 1 to {WORKER_LIMIT}")
+    # the workers' own logs stay quiet: a task's error comes back to the client as its row, and what a worker
+    # logs while the cluster shuts down (a heartbeat to a closed scheduler) is noise
     logging.getLogger("distributed").setLevel(logging.ERROR)
     with open(os.devnull, "w") as null, contextlib.redirect_stderr(null):  # bokeh's "no dashboard" notice
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                               dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
+                               dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL,
                                env=worker_environment(threads), preload=["ditchsim.sweeps.worker_setup"])
     try:
         c = Client(cluster)
