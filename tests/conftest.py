@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import io
+from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 
 import numpy as np
@@ -28,3 +30,17 @@ def fake(monkeypatch):
     FakeSimulation.memory_bytes = None
     monkeypatch.setattr(run_mod, "_simulation_class", lambda: FakeSimulation)
     return FakeSimulation
+
+
+def run_cli(*args: str) -> tuple[int, str, str]:
+    """``ditchsim ARGS`` in this process: (exit code, stdout, stderr)."""
+    from ditchsim.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    code = 0
+    with redirect_stdout(out), redirect_stderr(err):
+        try:
+            main(list(args))
+        except SystemExit as exc:
+            code = exc.code
+    return code, out.getvalue(), err.getvalue()

@@ -1,27 +1,15 @@
 """``ditchsim theory ...``: outputs against the theory functions, and one-line errors with exit 2."""
 
-import io
 import subprocess
 import sys
-from contextlib import redirect_stderr, redirect_stdout
 
 import numpy as np
 import pytest
 
-from ditchsim.cli import main
 from ditchsim.theory import plate, wedge
-from tests.conftest import read_validation_csv
+from tests.conftest import read_validation_csv, run_cli
 
-
-def run(*args):
-    out, err = io.StringIO(), io.StringIO()
-    code = 0
-    with redirect_stdout(out), redirect_stderr(err):
-        try:
-            main(list(args))
-        except SystemExit as exc:
-            code = exc.code
-    return code, out.getvalue(), err.getvalue()
+run = run_cli
 
 
 def parse(csv_text):

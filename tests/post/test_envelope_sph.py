@@ -4,18 +4,16 @@ constant C_alpha, and textbook least-squares formulas."""
 
 from __future__ import annotations
 
-import io
 import math
-from contextlib import redirect_stderr, redirect_stdout
 
 import numpy as np
 import pytest
 
-from ditchsim.cli import main
 from ditchsim.errors import InputError
 from ditchsim.post import envelope_sph as es
 from ditchsim.theory.envelope import SectionParameters, depth_at_rupture, rupture_locus
 from ditchsim.theory.stress import sigma_max
+from tests.conftest import run_cli
 
 ALPHA_DEG = 30.0
 ALPHA = math.radians(ALPHA_DEG)
@@ -260,15 +258,7 @@ def test_locus_csv_round_trip(tmp_path):
 # ------------------------------------------------------------------------------------------------ the command
 
 
-def run(*args):
-    out, err = io.StringIO(), io.StringIO()
-    code = 0
-    with redirect_stdout(out), redirect_stderr(err):
-        try:
-            main(list(args))
-        except SystemExit as exc:
-            code = exc.code
-    return code, out.getvalue(), err.getvalue()
+run = run_cli
 
 
 def test_cli_writes_png_and_csv(tmp_path):

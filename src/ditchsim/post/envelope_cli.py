@@ -16,6 +16,7 @@ import typer
 
 from ditchsim.bodies.flaperon import FLAPERON_B777
 from ditchsim.errors import InputError, check_range
+from ditchsim.theory.cli import ArmD, C3d, CSigma, NPly, TPly, WidthW
 
 F = FLAPERON_B777
 
@@ -31,12 +32,8 @@ def envelope_cmd(
     depth: Annotated[float, typer.Option("--depth", help="depth [m] before which rupture is judged, > 0")] = 0.09,
     model: Annotated[str, typer.Option("--model", help="C_alpha(r) law: log1p (a + b ln(1+r)), log (a + b ln r),"
                                        " linear (a + b r) or const")] = "log1p",
-    c_sigma: Annotated[float, typer.Option("--c-sigma", help="C_sigma, [2, 3] (Eq. 19)")] = 2.0,
-    c3d: Annotated[float, typer.Option("--c3d", help="C_3D (Eq. 20)")] = F.c_3d,
-    d: Annotated[float, typer.Option("--d", help="moment arm d [m]")] = F.d,
-    w: Annotated[float, typer.Option("--w", help="section width w [m]")] = F.w,
-    n_ply: Annotated[int, typer.Option("--n-ply", help="plies per skin")] = F.n_ply,
-    t_ply: Annotated[float, typer.Option("--t-ply", help="ply thickness [m]")] = F.t_ply,
+    c_sigma: CSigma = 2.0, c3d: C3d = F.c_3d, d: ArmD = F.d, w: WidthW = F.w, n_ply: NPly = F.n_ply,
+    t_ply: TPly = F.t_ply,
     rho: Annotated[float | None, typer.Option("--rho", help="water density [kg/m^3] (default: the sweep's, "
                                               "else 1000)")] = None,
     force: Annotated[bool, typer.Option("--force", help="allow C_sigma outside [2, 3]")] = False,

@@ -35,6 +35,13 @@ Alpha = Annotated[float, typer.Option("--alpha", help="plate angle to the water 
 Rho = Annotated[float, typer.Option("--rho", help="water density [kg/m^3]")]
 Span = Annotated[float, typer.Option("--span", help="span l [m]")]
 CAlpha = Annotated[float | None, typer.Option("--c-alpha", help="C_alpha [-] (default: Eq. 10)")]
+# the section parameters of Eq. 18 (defaults: the representative flaperon), shared by every envelope command
+CSigma = Annotated[float, typer.Option("--c-sigma", help="C_sigma, [2, 3] (Eq. 19)")]
+C3d = Annotated[float, typer.Option("--c3d", help="C_3D (Eq. 20)")]
+ArmD = Annotated[float, typer.Option("--d", help="moment arm d [m]")]
+WidthW = Annotated[float, typer.Option("--w", help="section width w [m]")]
+NPly = Annotated[int, typer.Option("--n-ply", help="plies per skin")]
+TPly = Annotated[float, typer.Option("--t-ply", help="ply thickness [m]")]
 
 
 def register(app: typer.Typer) -> None:
@@ -160,11 +167,7 @@ def stress_cmd(
     depth: Annotated[str, typer.Option("--depth", help="depth [m] or start:stop:step")] = "0:0.12:0.005",
     c_sigma: Annotated[list[float] | None, typer.Option("--c-sigma", help="C_sigma, [2, 3] (Eq. 19); "
                                                         "repeat for several (default 2 and 3)")] = None,
-    c3d: Annotated[float, typer.Option("--c3d", help="C_3D (Eq. 20)")] = F.c_3d,
-    d: Annotated[float, typer.Option("--d", help="moment arm d [m]")] = F.d,
-    w: Annotated[float, typer.Option("--w", help="section width w [m]")] = F.w,
-    n_ply: Annotated[int, typer.Option("--n-ply", help="plies per skin")] = F.n_ply,
-    t_ply: Annotated[float, typer.Option("--t-ply", help="ply thickness [m]")] = F.t_ply,
+    c3d: C3d = F.c_3d, d: ArmD = F.d, w: WidthW = F.w, n_ply: NPly = F.n_ply, t_ply: TPly = F.t_ply,
     c_alpha: CAlpha = None, rho: Rho = 1000.0, span: Span = F.span,
     force: Annotated[bool, typer.Option("--force", help="allow C_sigma outside [2, 3]")] = False,
     out: Out = None, plot: Plot = None,
@@ -191,12 +194,8 @@ def envelope_cmd(
     depth: Annotated[str, typer.Option("--depth", help="depth [m] at which rupture is judged")] = "0.09",
     vx: Annotated[float | None, typer.Option("--vx", help="with --vy: depth reached before rupture")] = None,
     vy: Annotated[float | None, typer.Option("--vy", help="with --vx: depth reached before rupture")] = None,
-    c_sigma: Annotated[float, typer.Option("--c-sigma", help="C_sigma, [2, 3] (Eq. 19)")] = 2.0,
-    c3d: Annotated[float, typer.Option("--c3d", help="C_3D (Eq. 20)")] = F.c_3d,
-    d: Annotated[float, typer.Option("--d", help="moment arm d [m]")] = F.d,
-    w: Annotated[float, typer.Option("--w", help="section width w [m]")] = F.w,
-    n_ply: Annotated[int, typer.Option("--n-ply", help="plies per skin")] = F.n_ply,
-    t_ply: Annotated[float, typer.Option("--t-ply", help="ply thickness [m]")] = F.t_ply,
+    c_sigma: CSigma = 2.0,
+    c3d: C3d = F.c_3d, d: ArmD = F.d, w: WidthW = F.w, n_ply: NPly = F.n_ply, t_ply: TPly = F.t_ply,
     c_alpha: CAlpha = None, rho: Rho = 1000.0,
     force: Annotated[bool, typer.Option("--force", help="allow C_sigma outside [2, 3]")] = False,
     out: Out = None, plot: Plot = None,
