@@ -58,11 +58,11 @@ def main() -> None:
     speeds = [4.0 + 0.5 * i for i in range(args.runs)]
     cases = [load_case("wedge30", [*SETS, f"motion.vy={v}"]) for v in speeds]
     cores = numba.config.NUMBA_NUM_THREADS
-    print(f"bench_sweep: {args.runs} runs of wedge30 ({', '.join(SETS)}), vy {speeds[0]:g}-{speeds[-1]:g} m/s; "
-          f"{os.cpu_count()} cores; threading layer {_threads.layer_in_use()}")
     with tempfile.TemporaryDirectory(prefix="ditchsim-bench-sweep-") as tmp:
         root = Path(tmp)
         _serial(cases[:1], root / "warm", cores)  # compile (or load from Numba's cache) outside the timing
+        print(f"bench_sweep: {args.runs} runs of wedge30 ({', '.join(SETS)}), vy {speeds[0]:g}-{speeds[-1]:g} "
+              f"m/s; {os.cpu_count()} cores; threading layer {_threads.layer_in_use()}")
         t_all = _serial(cases, root / "serial_all", cores)
         t_one = _serial(cases, root / "serial_one", 1)
         print(f"serial, {cores} threads: {t_all:7.1f} s   ({t_all / args.runs:.2f} s per run)")
