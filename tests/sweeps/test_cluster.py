@@ -172,7 +172,10 @@ def test_ctrl_c_then_the_same_command_reruns_nothing_that_had_finished(tmp_path)
     cmd = [sys.executable, "-m", "ditchsim", "sweep", str(spec_file), "--workers", "2", "--out", str(out),
            "--no-progress"]
     # its own process group, as a terminal's: Ctrl-C sends SIGINT to the command and its workers alike
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    # SIGINT at its default in the command: a shell that starts a job in the background (CI, nohup) leaves it
+    # ignored, and the child would inherit that
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         _wait_for(lambda: (out / "sweep.csv").is_file() and _mid_run(out), 240, "a finished point and a running one")
         os.killpg(p.pid, signal.SIGINT)
