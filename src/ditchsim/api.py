@@ -31,9 +31,9 @@ def _overrides(set: Mapping[str, Any] | Iterable[str] | None) -> list[str]:
     if set is None:
         return []
     if isinstance(set, Mapping):
-        import tomli_w
+        from ditchsim.sweeps.spec import override_text
 
-        return [f"{k}={tomli_w.dumps({'v': v}).split('=', 1)[1].strip()}" for k, v in set.items()]
+        return [override_text(k, v) for k, v in set.items()]
     return [str(s) for s in set]
 
 

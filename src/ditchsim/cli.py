@@ -72,6 +72,9 @@ def _pydantic_line(exc: Exception) -> str:
     return "; ".join(parts) + more
 
 
+_INTERRUPTED = "ditchsim: interrupted (Ctrl-C); the same command continues from the checkpoints"
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point of the console script: one-line errors with exit code 2 for bad input."""
     from pydantic import ValidationError
@@ -90,7 +93,7 @@ def main(argv: list[str] | None = None) -> None:
     except typer.Exit as exc:
         raise SystemExit(exc.exit_code) from None
     except (typer.Abort, KeyboardInterrupt):
-        print("ditchsim: interrupted (Ctrl-C); the same command continues from the checkpoints", file=sys.stderr)
+        print(_INTERRUPTED, file=sys.stderr)
         raise SystemExit(130) from None
     except Exception as exc:
         # usage errors of the (vendored) click under Typer: unknown command or option, bad option value
@@ -99,7 +102,7 @@ def main(argv: list[str] | None = None) -> None:
             raise SystemExit(2) from None
         raise
     if rc == 130:  # Typer turns Ctrl-C (KeyboardInterrupt) into exit code 130
-        print("ditchsim: interrupted (Ctrl-C); the same command continues from the checkpoints", file=sys.stderr)
+        print(_INTERRUPTED, file=sys.stderr)
     if isinstance(rc, int) and rc != 0:
         raise SystemExit(rc)
 

@@ -132,7 +132,7 @@ def test_missing_sweep_dir_is_input_error(tmp_path):
 
 def test_fit_recovers_a_known_log_law():
     vx, vy = np.array(POINTS).T
-    fit = es.fit_c_alpha(vx, vy, law(vx, vy), np.full(vx.size, 0.01), model="log")
+    fit = es.fit_ratio_law(vx, vy, law(vx, vy), np.full(vx.size, 0.01), model="log")
     assert fit.a == pytest.approx(A_TRUE, abs=1e-12) and fit.b == pytest.approx(B_TRUE, abs=1e-12)
     assert fit.scatter == pytest.approx(0.0, abs=1e-12)
     # noise-free: chi2 = 0, the errors are those of the given stderr alone; the textbook formulas for equal
@@ -152,11 +152,11 @@ def test_fit_log1p_recovers_its_law_including_vertical_entry():
     vx = np.array([0.0, 5.0, 10.0, 30.0, 60.0])
     vy = np.full(vx.size, 10.0)
     c = 0.7 - 0.02 * np.log1p(vx / vy)
-    fit = es.fit_c_alpha(vx, vy, c, None, model="log1p")
+    fit = es.fit_ratio_law(vx, vy, c, None, model="log1p")
     assert (fit.a, fit.b) == pytest.approx((0.7, -0.02), abs=1e-12)
     assert not fit.weighted
     with pytest.raises(InputError, match="log"):
-        es.fit_c_alpha(vx, vy, c, None, model="log")  # ln 0
+        es.fit_ratio_law(vx, vy, c, None, model="log")  # ln 0
 
 
 def test_fit_weights_and_stderr_guard():
@@ -167,15 +167,15 @@ def test_fit_weights_and_stderr_guard():
     c_bad[2] += 0.5
     se = np.full(vx.size, 0.01)
     se[2] = 1e6
-    fit = es.fit_c_alpha(vx, vy, c_bad, se, model="log")
+    fit = es.fit_ratio_law(vx, vy, c_bad, se, model="log")
     assert (fit.a, fit.b) == pytest.approx((A_TRUE, B_TRUE), abs=1e-9)
     # zero or NaN stderr (unknown) take the median of the valid ones: the same fit as all 0.01
     rng = np.random.default_rng(1)
     c_noisy = c + rng.normal(0.0, 0.01, c.size)
-    ref = es.fit_c_alpha(vx, vy, c_noisy, np.full(vx.size, 0.01), model="log")
+    ref = es.fit_ratio_law(vx, vy, c_noisy, np.full(vx.size, 0.01), model="log")
     se_gaps = np.full(vx.size, 0.01)
     se_gaps[[1, 4]] = [0.0, np.nan]
-    got = es.fit_c_alpha(vx, vy, c_noisy, se_gaps, model="log")
+    got = es.fit_ratio_law(vx, vy, c_noisy, se_gaps, model="log")
     assert (got.a, got.b, got.a_stderr, got.b_stderr) == pytest.approx(
         (ref.a, ref.b, ref.a_stderr, ref.b_stderr), rel=1e-12)
     # the scatter is the RMS residual, computed here independently by ordinary least squares (equal weights)
@@ -188,7 +188,7 @@ def test_fit_weights_and_stderr_guard():
 
 
 def const_fit(c):
-    return es.fit_c_alpha([10.0, 40.0, 60.0], [10.0, 10.0, 5.0], [c, c, c], None, model="log1p")
+    return es.fit_ratio_law([10.0, 40.0, 60.0], [10.0, 10.0, 5.0], [c, c, c], None, model="log1p")
 
 
 def test_sph_locus_with_constant_c_is_the_closed_form_iso_vn_line():
@@ -210,7 +210,7 @@ def test_sph_locus_with_constant_c_is_the_closed_form_iso_vn_line():
 
 def test_sph_locus_with_varying_c_reaches_sigma_r_on_eq18():
     vx_pts, vy_pts = np.array(POINTS).T
-    fit = es.fit_c_alpha(vx_pts, vy_pts, law(vx_pts, vy_pts), None, model="log")
+    fit = es.fit_ratio_law(vx_pts, vy_pts, law(vx_pts, vy_pts), None, model="log")
     vx, vy = es.sph_rupture_locus(SIGMA_R, ALPHA, DEPTH, SECTION, fit, n=31)
     assert np.all(np.isfinite(vx))
     # Eq. 18 evaluated independently with C_alpha from the law (clipped to the sampled ratios) gives sigma_r
@@ -235,7 +235,7 @@ def test_depth_map_equals_depth_at_rupture():
     assert np.allclose(dep, ref, rtol=1e-12)
     # varying C_alpha: pointwise depth_at_rupture with the law's C_alpha at each approach
     vx_pts, vy_pts = np.array(POINTS).T
-    fit = es.fit_c_alpha(vx_pts, vy_pts, law(vx_pts, vy_pts), None, model="log")
+    fit = es.fit_ratio_law(vx_pts, vy_pts, law(vx_pts, vy_pts), None, model="log")
     for vx, vy in [(68.42, 10.16), (20.0, 10.0), (50.0, 5.0)]:
         p = SectionParameters(**{**SECTION.__dict__, "c_alpha": float(law(vx, vy))})
         assert es.sph_depth_at_rupture(SIGMA_R, vx, vy, ALPHA, SECTION, fit) == pytest.approx(

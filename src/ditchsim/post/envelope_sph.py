@@ -10,7 +10,7 @@ angle measures the effective C_alpha of Eq. 14 at each,
 and this module carries it into Eq. 18:
 
 * :func:`read_sweep` reads ``SWEEP_DIR/sweep.csv`` (written by ``ditchsim sweep``);
-* :func:`fit_c_alpha` fits C_alpha as a low-order function of the speed ratio r = vx / vy (:class:`CAlphaFit`);
+* :func:`fit_ratio_law` fits C_alpha as a low-order function of the speed ratio r = vx / vy (:class:`CAlphaFit`);
 * :func:`sph_rupture_locus` gives the (vx, vy) where Eq. 18 with that C_alpha reaches sigma_r at a depth y;
 * :func:`sph_depth_at_rupture` and :func:`depth_map` answer the inverse question of section X: which
   approaches break the section behind the trailing-edge spar before a given depth;
@@ -36,7 +36,7 @@ from ditchsim.theory.plate import c_alpha_fit
 from ditchsim.theory.stress import sigma_max
 
 __all__ = ["FIT_MODELS", "LOCUS_COLUMNS", "SWEEP_CSV", "CAlphaFit", "SweepData", "check_fit", "depth_map",
-           "envelope_sph_plot", "fit_c_alpha", "fit_sweep", "locus_table", "read_sweep", "sph_depth_at_rupture",
+           "envelope_sph_plot", "fit_ratio_law", "fit_sweep", "locus_table", "read_sweep", "sph_depth_at_rupture",
            "sph_rupture_locus", "sph_stress", "write_locus_csv"]
 
 SWEEP_CSV = "sweep.csv"
@@ -247,7 +247,7 @@ FIT_MODELS = {
     "linear": (_basis_linear, "r"),
     "const": (None, ""),
 }
-"""Models C_alpha = a + b g(r) of :func:`fit_c_alpha`: name -> (g, text of g); ``const`` is C_alpha = a."""
+"""Models C_alpha = a + b g(r) of :func:`fit_ratio_law`: name -> (g, text of g); ``const`` is C_alpha = a."""
 
 
 @dataclass(frozen=True)
@@ -341,7 +341,7 @@ def _weights(stderr, n: int) -> tuple[np.ndarray, bool]:
     return 1.0 / s, True
 
 
-def fit_c_alpha(vx, vy, c, c_stderr=None, model: str = "log1p") -> CAlphaFit:
+def fit_ratio_law(vx, vy, c, c_stderr=None, model: str = "log1p") -> CAlphaFit:
     """Weighted least-squares fit of the SPH effective C_alpha (Eq. 14) against r = vx / vy.
 
     Why a function of r alone: without gravity, viscosity and compressibility a plate at a fixed angle
@@ -382,10 +382,10 @@ def fit_c_alpha(vx, vy, c, c_stderr=None, model: str = "log1p") -> CAlphaFit:
     vy = np.atleast_1d(np.asarray(vy, dtype=float))
     c = np.atleast_1d(np.asarray(c, dtype=float))
     if not vx.shape == vy.shape == c.shape or vx.ndim != 1:
-        raise InputError(f"fit_c_alpha: vx, vy and C_alpha need the same 1-D shape, got {vx.shape}, {vy.shape}, "
+        raise InputError(f"fit_ratio_law: vx, vy and C_alpha need the same 1-D shape, got {vx.shape}, {vy.shape}, "
                          f"{c.shape}")
     if np.any(~np.isfinite(vx) | (vx < 0)) or np.any(~np.isfinite(vy) | (vy <= 0)) or np.any(~np.isfinite(c)):
-        raise InputError("fit_c_alpha: needs finite vx >= 0, vy > 0 and C_alpha at every point")
+        raise InputError("fit_ratio_law: needs finite vx >= 0, vy > 0 and C_alpha at every point")
     r = vx / vy
     g_fun = FIT_MODELS[model][0]
     if model == "log" and np.any(r <= 0.0):
@@ -421,9 +421,9 @@ def fit_c_alpha(vx, vy, c, c_stderr=None, model: str = "log1p") -> CAlphaFit:
 
 
 def fit_sweep(data: SweepData, model: str = "log1p") -> CAlphaFit:
-    """:func:`fit_c_alpha` on the points of a sweep."""
+    """:func:`fit_ratio_law` on the points of a sweep."""
     try:
-        return fit_c_alpha(data.vx, data.vy, data.c, data.c_stderr, model)
+        return fit_ratio_law(data.vx, data.vy, data.c, data.c_stderr, model)
     except InputError as exc:
         raise InputError(f"{data.path}: {exc}") from None
 

@@ -63,10 +63,9 @@ def register(app: typer.Typer) -> None:
                 runs = runs_for(st.name, m)
                 typer.echo(f"{st.name:<12} {st.paper:<28} {len(runs):>3} runs  {st.title}")
             return
-        if scheduler is not None and workers is not None:
-            raise InputError("--scheduler and --workers exclude each other: a scheduler's cluster has its own workers")
-        if workers is not None and not 1 <= workers <= 256:
-            raise InputError(f"--workers = {workers}: allowed 1 to 256")
+        from ditchsim.sweeps.cluster import check_cluster_options
+
+        check_cluster_options(scheduler, workers)
         cluster = {"scheduler": scheduler} if scheduler else ({"workers": workers} if workers else None)
         res = reproduce(out or Path(f"reproduction-{mode}"), mode, only, dx, progress=not no_progress,
                         retry_failed=retry_failed, simulate=not report_only, cluster=cluster, reuse_any=reuse_any)

@@ -302,7 +302,7 @@ def _code_line(outcomes: list[Outcome]) -> str:
     made = {}
     for o in outcomes:
         if o.ok:
-            label = code_label(o.summary().get("code"))
+            label = code_label(o.code)
             made.setdefault(label, []).append(o.spec.dirname)
     other = {k: v for k, v in made.items() if k != mine}
     if not other:

@@ -52,13 +52,16 @@ class Body:
         self.pvx.fill(self.vel[0])
         self.pvy.fill(self.vel[1])
 
+    def _spread_kinematics(self) -> None:
+        self._spread_velocity()
+        self.pax.fill(self.acc[0])
+        self.pay.fill(self.acc[1])
+
     def _spread_step(self, ddx: float, ddy: float) -> None:
         self.disp += (ddx, ddy)
         self.pdx.fill(ddx)
         self.pdy.fill(ddy)
-        self._spread_velocity()
-        self.pax.fill(self.acc[0])
-        self.pay.fill(self.acc[1])
+        self._spread_kinematics()
 
     # --- the interface --------------------------------------------------------------------------------
     def start(self, force: np.ndarray) -> None:
@@ -84,9 +87,7 @@ class Body:
         """Continue from :meth:`state`."""
         b = np.asarray(b, dtype=np.float64)
         self.disp[:], self.vel[:], self.acc[:] = b[0:2], b[2:4], b[4:6]
-        self._spread_velocity()
-        self.pax.fill(self.acc[0])
-        self.pay.fill(self.acc[1])
+        self._spread_kinematics()
 
 
 class PrescribedBody(Body):

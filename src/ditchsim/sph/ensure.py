@@ -159,26 +159,29 @@ def ensure_run_dir(case: Case, path: str | os.PathLike[str], *, console=None, pr
     finished is ``missing``.
     """
     rd = RunDir(Path(path))
-    pl = plan_run(case, rd.path, retry_failed=retry_failed, reuse_any=reuse_any)
-    if pl.action == "reuse":
-        return Ensured(rd.path, "reused", pl.reason, code=pl.code)
-    if pl.action == "skip":
-        return Ensured(rd.path, "failed", pl.reason, code=pl.code)
+
+    def plan() -> Plan:
+        return plan_run(case, rd.path, retry_failed=retry_failed, reuse_any=reuse_any)
+
+    def settled(pl: Plan) -> Ensured | None:
+        if pl.action == "reuse":
+            return Ensured(rd.path, "reused", pl.reason, code=pl.code)
+        if pl.action == "skip":
+            return Ensured(rd.path, "failed", pl.reason, code=pl.code)
+        return None
+
+    done = settled(plan())
+    if done is not None:
+        return done
     if not simulate:
         return Ensured(rd.path, "missing", "not run yet (--report-only)")
     t0 = time.perf_counter()
-    prior = _read_json(rd.summary)
     try:
         with run_lock(rd.path):
-            again = _read_json(rd.summary)
-            changed = again is not None and again != prior  # another process ran it while we waited
-            if not changed:
-                pl = plan_run(case, rd.path, retry_failed=retry_failed, reuse_any=reuse_any)
-                return _simulate(case, rd, pl, t0, console, progress, memory_limit)
+            pl = plan()  # again: another process may have run it while we waited for the lock
+            return settled(pl) or _simulate(case, rd, pl, t0, console, progress, memory_limit)
     except InputError as exc:  # the lock could not be taken
         return Ensured(rd.path, "failed", str(exc), time.perf_counter() - t0)
-    return ensure_run_dir(case, path, console=console, progress=progress, retry_failed=retry_failed,
-                          simulate=simulate, reuse_any=reuse_any, memory_limit=memory_limit)
 
 
 def _resumable(rd: RunDir, h: str, case: Case, reuse_any: bool) -> Path | None:

@@ -160,6 +160,7 @@ class Simulation:
         self.step_count = 0
         # the body (prescribed or free): its particles are the last block, ids nf + nw ... n - 1
         self.body: Body | None = body_from_case(case, nb, nf + nw, scheme.gravity) if nb else None
+        self._kin = self.body or _NO_BODY  # what the kernels read (the body's arrays change only in place)
         self.force = np.zeros(2)  # N/m, the water's force on the body, from the last momentum pass
         self._low0 = layout.body.lowest_point() if layout.body is not None else np.zeros(2)
         self._probe0 = (probes.points_along(layout.body.lower_face(), int(case.run.probes))
@@ -251,7 +252,7 @@ class Simulation:
         use_floor = s.p_floor is not None
         pf = s.p_floor if use_floor else 0.0
         eos.fluid_pressure(self.rho, self.kind, self.p, s.rho0, s.b, pf, use_floor)
-        b = self.body or _NO_BODY
+        b = self._kin
         boundary.extrapolate_wall_pressure(self.x, self.y, self.rho, self.p, self.kind, self.pid, c.cell_sorted,
                                            c.cell_start, g.ncx, g.ncy, s.h, s.kid, s.rho0, s.b, s.gravity,
                                            b.b0, b.pax, b.pay, pf, use_floor)
@@ -284,7 +285,7 @@ class Simulation:
         integrator.kick(self.vx, self.vy, self.ax, self.ay, self.kind, half)
         if self.body is not None:
             self.body.begin_step(self.t, dt)
-        b = self.body or _NO_BODY
+        b = self._kin
         integrator.drift(self.x, self.y, self.vx, self.vy, self.kind, self.pid, dt, b.b0, b.pdx, b.pdy, b.pvx,
                          b.pvy)
         self.t += dt
@@ -312,7 +313,7 @@ class Simulation:
                           float(v[1]))
 
     def _set_body_velocity(self) -> None:
-        b = self.body or _NO_BODY
+        b = self._kin
         integrator.set_body_velocity(self.vx, self.vy, self.kind, self.pid, b.b0, b.pvx, b.pvy)
 
     # the rigid body's kinematics (y up), zero without a body

@@ -87,10 +87,9 @@ def register(app: typer.Typer) -> None:
             return
         if spec is None:
             raise InputError("SPEC is required: a sweep .toml file or a bundled sweep (see `ditchsim sweep --list`)")
-        if scheduler is not None and workers is not None:
-            raise InputError("--scheduler and --workers exclude each other: a scheduler's cluster has its own workers")
-        if workers is not None and not 1 <= workers <= 256:
-            raise InputError(f"--workers = {workers}: allowed 1 to 256")
+        from ditchsim.sweeps.cluster import check_cluster_options
+
+        check_cluster_options(scheduler, workers)
         s = load_spec(spec)
         target = out or Path("sweeps") / s.name
         if dry_run_:

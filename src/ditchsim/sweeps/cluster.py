@@ -29,7 +29,8 @@ from typing import Any
 
 from ditchsim.errors import InputError
 
-__all__ = ["WORKER_LIMIT", "check_shared", "default_workers", "open_client", "run_tasks", "worker_environment"]
+__all__ = ["WORKER_LIMIT", "check_cluster_options", "check_shared", "default_workers", "open_client", "run_tasks",
+           "worker_environment"]
 
 #: at most this many local workers
 WORKER_LIMIT = 256
@@ -43,6 +44,14 @@ def worker_environment(threads: int) -> dict[str, str]:
         if os.environ.get(k):
             env[k] = os.environ[k]
     return env
+
+
+def check_cluster_options(scheduler: str | None, workers: int | None) -> None:
+    """Refuse (one line) ``--scheduler`` with ``--workers``, and a worker count outside 1 to WORKER_LIMIT."""
+    if scheduler is not None and workers is not None:
+        raise InputError("--scheduler and --workers exclude each other: a scheduler's cluster has its own workers")
+    if workers is not None and not 1 <= workers <= WORKER_LIMIT:
+        raise InputError(f"--workers = {workers}: allowed 1 to {WORKER_LIMIT}")
 
 
 def set_task_threads(threads: int) -> int:
@@ -113,8 +122,7 @@ def open_client(scheduler: str | None = None, workers: int | None = None, thread
         from distributed import Client, LocalCluster
     except ImportError:  # pragma: no cover - a dependency of the package
         raise InputError("dask.distributed is not installed: pip install 'dask[distributed]'") from None
-    if scheduler is not None and workers is not None:
-        raise InputError("--scheduler and --workers exclude each other: a scheduler's cluster has its own workers")
+    check_cluster_options(scheduler, workers)
     if scheduler is not None:
         try:
             c = Client(scheduler, timeout=timeout)
@@ -126,8 +134,6 @@ def open_client(scheduler: str | None = None, workers: int | None = None, thread
             c.close()
         return
     n = default_workers(threads) if workers is None else workers
-    if not 1 <= n <= WORKER_LIMIT:
-        raise InputError(f"--workers = {n}: allowed 1 to {WORKER_LIMIT}")
     # the workers' own logs stay quiet: a task's error comes back to the client as its row, and what a worker
     # logs while the cluster shuts down (a heartbeat to a closed scheduler) is noise
     logging.getLogger("distributed").setLevel(logging.ERROR)

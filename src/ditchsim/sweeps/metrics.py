@@ -48,10 +48,11 @@ def _peak(col: str) -> Callable[[Path, Case, dict], tuple[float, ...]]:
 def _c_alpha(path: Path, case: Case, summary: dict) -> tuple[float, ...]:
     """Effective C_alpha of Eq. 14 over the linear range, V0 = V_y0 + V_x0 tan(alpha) (Eqs 12-13)."""
     from ditchsim.post.fits import fit_c_alpha
+    from ditchsim.theory.plate import equivalent_vertical_speed
 
     t = _forces(path)
     alpha = math.radians(case.body.alpha_deg)
-    v0 = float(case.motion.vy) + float(case.motion.vx) * math.tan(alpha)
+    v0 = float(equivalent_vertical_speed(float(case.motion.vx), float(case.motion.vy), alpha))
     try:
         _, c, err = fit_c_alpha(t["depth [m]"], t["Fy [N/m]"], alpha, float(case.body.length), v0,
                                 float(case.numerics.dx), float(case.water.density))

@@ -6,8 +6,8 @@
       sweep.toml     the SPEC as given
       sweep.csv      one row per point: point, the axis values, the metrics, status, outcome, run_dir,
                      case_hash, code, message (rewritten atomically as points finish)
-      runs/          one ordinary run directory per point, <case name>-<case hash>, reused when the sweep is
-                     run again (the rule of ditchsim.sph.ensure)
+      runs/          one ordinary run directory per point, <case name>-<point key> (the case hash and the
+                     [run] keys, Point.key), reused when the sweep is run again (the rule of ditchsim.sph.ensure)
 
 Each point is one Dask task. A finished run is reused, an interrupted one (Ctrl-C, a worker killed)
 resumes from its checkpoint; a failing point is reported in its row and the others go on. sweep.csv lists
@@ -150,8 +150,7 @@ def estimate_point(p: Point, threads: int = 1) -> dict[str, float]:
     lay = plan_layout(case)
     n = sum(count_particles(lay))
     c0 = sound_speed_for(case, lay).c0
-    h = float(case.numerics.h_over_dx) * float(case.numerics.dx)
-    steps = STEP_FACTOR * lay.t_end * c0 / (float(case.numerics.cfl) * h)
+    steps = STEP_FACTOR * lay.t_end * c0 / (float(case.numerics.cfl) * lay.h)
     return {"particles": n, "memory": float(Simulation.estimate_memory(case)), "steps": steps,
             "time": n * steps / (UPDATES_PER_THREAD_S * threads), "c0": c0}
 

@@ -124,9 +124,9 @@ def _where(src: str, what: str) -> str:
     return f"{src}: {what}"
 
 
-def _toml_value(v: Any) -> str:
-    """A value as the right-hand side of ``--set`` (TOML)."""
-    return tomli_w.dumps({"v": v}).split("=", 1)[1].strip()
+def override_text(key: str, value: Any) -> str:
+    """``key=value`` as ``--set`` takes it, the value written as TOML."""
+    return f"{key}={tomli_w.dumps({'v': value}).split('=', 1)[1].strip()}"
 
 
 def _check_key(src: str, key: Any) -> str:
@@ -299,7 +299,7 @@ def build_points(spec: SweepSpec) -> list[Point]:
     points: list[Point] = []
     seen: dict[str, int] = {}
     for i, values in enumerate(_design_values(spec)):
-        sets = [*spec.sweep.set, *(f"{k}={_toml_value(v)}" for k, v in values.items())]
+        sets = [*spec.sweep.set, *(override_text(k, v) for k, v in values.items())]
         try:
             case = load_case(base, sets)
         except InputError as exc:
