@@ -557,3 +557,83 @@ def test_c3d_recovers_the_end_effect_built_into_the_3d_runs(tmp_path):
     np.testing.assert_allclose(curves["C_3D [-]"], np.repeat(list(built.values()), len(curves["C_3D [-]"]) // 4),
                                rtol=1e-9)
     assert any("0.75" in line for line in sec.lines)  # the paper's value beside ours
+
+
+def _write_3d(root, spec, law2, c: float, snapshot=None) -> Outcome:
+    """A completed 3D run of ``spec`` (a half model) whose force is ``c`` x the 2D law per metre x its own
+    span; ``snapshot(case, t)`` gives the fields of one snapshot at the last row."""
+    from ditchsim.io.csv import FORCE_COLUMNS_3D
+    from ditchsim.sph.layout import plan_layout
+
+    case = load_case(spec.case, list(spec.all_overrides))
+    half = plan_layout(case).body_span
+    rd = RunDir(root / spec.dirname).prepare(fresh=True)
+    rd.write_case(dump_case(case))
+    depth = np.linspace(0.0, float(case.run.until_depth), ROWS + 1)[1:]
+    t = depth / float(case.motion.vy)
+    fy = c * np.asarray(law2(case, depth)) * half
+    zero = np.zeros_like(fy)
+    write_csv(rd.forces, FORCE_COLUMNS_3D, zip(t, depth, zero, fy, zero, strict=True))
+    if snapshot is not None:
+        write_vtu(rd.snapshot(0), snapshot(case, float(t[-1])))
+        PvdSeries(rd.pvd).add(float(t[-1]), rd.snapshot(0))
+    rd.write_summary({"status": "completed", "case_hash": case_hash(case), "steps": ROWS, "particles": 1000})
+    return Outcome(spec, rd.path, "ran")
+
+
+def _skin_snapshot(case, t):
+    """Body particles on a 30 deg lower skin (the trailing edge lowest), loaded by a linear pressure."""
+    a = math.radians(case.body.alpha_deg)
+    s, z = np.meshgrid(np.linspace(0.0, 0.4, 9), np.linspace(0.0, 1.0, 6))
+    s, z = s.ravel(), z.ravel()
+    pos = np.column_stack([s * math.cos(a), s * math.sin(a) - 0.1, z])
+    n = len(s)
+    return {"position": pos, "velocity": np.zeros((n, 3)), "pressure": 1e5 * (0.4 - s),
+            "density": np.full(n, 1000.0), "kind": np.full(n, 2, dtype=np.int32)}
+
+
+def test_c3d_full_mode_recovers_the_inclined_plates_and_the_flaperon(tmp_path):
+    """Full mode adds the plates at 55 / 20 m/s and the rigid flaperon (whole force C x its section's 2D force
+    per metre x its 2 m span): the study recovers every C, writes the flaperon's table and both figures."""
+    from ditchsim.reproduce.plan import C3D_ASPECTS, c3d_flaperon_specs, c3d_plate_specs
+
+    full = MODES["full"]
+    vertical, inclined = c3d_plate_specs(full), c3d_plate_specs(full, inclined=True)
+    flaperon = c3d_flaperon_specs(full)
+    assert len(inclined) == len(vertical) == len(C3D_ASPECTS) + 1 and len(flaperon) == 2
+    assert all(load_case(s.case, list(s.all_overrides)).motion.vx == 55.0 for s in inclined)
+    law2 = plate_law(0.7)
+    built_v = dict(zip(C3D_ASPECTS, (0.45, 0.6, 0.8, 0.9), strict=True))
+    built_i = dict(zip(C3D_ASPECTS, (0.5, 0.65, 0.85, 0.95), strict=True))
+    outcomes = [write_run(tmp_path, vertical[0], law2), write_run(tmp_path, inclined[0], law2),
+                write_run(tmp_path, flaperon[0], law2)]
+    outcomes += [_write_3d(tmp_path, s, law2, built_v[ar]) for s, ar in zip(vertical[1:], C3D_ASPECTS, strict=True)]
+    outcomes += [_write_3d(tmp_path, s, law2, built_i[ar]) for s, ar in zip(inclined[1:], C3D_ASPECTS, strict=True)]
+    outcomes.append(_write_3d(tmp_path, flaperon[1], law2, 0.77, snapshot=_skin_snapshot))
+    sec = _section("c3d")
+    STUDY_FUNCTIONS["c3d"](_ctx(tmp_path, outcomes, full), sec)
+    assert not sec.missing and not sec.error
+    for ar in C3D_ASPECTS:
+        assert sec.metrics[f"C_3D span/chord {ar:g}"] == pytest.approx(built_v[ar], rel=1e-9)
+        assert sec.metrics[f"C_3D span/chord {ar:g} at 55 / 20 m/s"] == pytest.approx(built_i[ar], rel=1e-9)
+    assert sec.metrics["C_3D flaperon, guided"] == pytest.approx(0.77, rel=1e-9)
+    # the 2D law is Eq. 14 with C_alpha 0.7: the whole flaperon is 0.77 x 0.7 / C_alpha(Eq. 10) of Eq. 14 x span
+    assert sec.metrics["F_3D flaperon / Eq. 14 x span"] == pytest.approx(0.77 * 0.7 / c_alpha_fit(30.0), rel=1e-9)
+    table = read_csv(tmp_path / "report" / "csv" / "c3d_flaperon.csv")
+    np.testing.assert_allclose(table["C_3D [-]"], 0.77, rtol=1e-9)
+    np.testing.assert_allclose(table["F_3D [N]"] / table["F_2D x span [N]"], 0.77, rtol=1e-9)
+    names = {p.name for p in sec.figures}
+    assert {"c3d_flaperon_force.png", "c3d_flaperon_footprint.png", "c3d_depth_inclined.png"} <= names
+    np.testing.assert_allclose(read_csv(tmp_path / "report" / "csv" / "c3d_table_inclined.csv")["C_3D [-]"],
+                               list(built_i.values()), rtol=1e-9)
+
+
+def test_c3d_quick_mode_says_what_it_leaves_to_full_mode(tmp_path):
+    from ditchsim.reproduce.plan import c3d_flaperon_specs, c3d_plate_specs, c3d_specs
+
+    assert c3d_plate_specs(QUICK, inclined=True) == [] and c3d_flaperon_specs(QUICK) == []
+    assert c3d_specs(QUICK) == c3d_plate_specs(QUICK)
+    sec = _section("c3d")
+    STUDY_FUNCTIONS["c3d"](_ctx(tmp_path, [], QUICK), sec)
+    text = "\n".join(sec.lines)
+    assert "55 / 20 m/s of Fig. 11 run in full mode only" in text and "flaperon" in text

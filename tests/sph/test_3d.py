@@ -224,3 +224,46 @@ def test_dambreak3d_front_follows_the_2d_front_at_the_same_dx(tmp_path):
     np.testing.assert_allclose(f3.T, f2.T, rtol=1e-3)
     moving = f2.T > 0.2
     assert np.max(np.abs(f3.X[moving] / f2.X[moving] - 1.0)) < 0.02
+
+
+def _flaperon_section_2d(sets):
+    """The bundled rigid flaperon's section as a 2D polygon of the same outline (the c3d study's reference)."""
+    from ditchsim.reproduce.plan import flaperon_outline_points
+
+    pts = "[" + ", ".join(f"[{x!r}, {y!r}]" for x, y in flaperon_outline_points()) + "]"
+    return load_case("flaperon3d_guided", [*sets, "case.dimension=2", "body.shape='polygon'", f"body.points={pts}"])
+
+
+def test_a_rigid_flaperon_in_3d_is_its_2d_section_on_every_z_slice():
+    sets = ["numerics.dx=0.04", "run.until_depth=0.03"]
+    lay2 = plan_layout(_flaperon_section_2d(sets))
+    lay3 = plan_layout(load_case("flaperon3d_guided", [*sets, "tank.span=0.16", "body.span=full",
+                                                        "tank.z_high=symmetry"]))
+    f2, w2, b2 = all_particles(lay2)
+    f3, w3, b3 = all_particles(lay3)
+    assert lay3.nz == 4 and lay3.body_z == (0.0, lay3.span)
+    for k in range(lay3.nz):
+        z = (k + 0.5) * lay3.dx
+        for a3, a2 in ((f3, f2), (w3, w2), (b3, b2)):
+            assert _rows(a3[np.abs(a3[:, 2] - z) < 1e-9, :2]) == _rows(a2)
+
+
+def test_a_3d_flaperon_is_rigid_with_its_own_span_and_names_the_structure_keys_it_ignores():
+    from ditchsim.bodies.flaperon import FLAPERON_B777
+    from ditchsim.cases import unused_keys
+    from ditchsim.sph.body import PrescribedBody
+
+    sets = ["numerics.dx=0.04", "run.until_depth=0.03"]
+    half = plan_layout(load_case("flaperon3d_guided", sets))  # against the mid-span plane: the half
+    assert half.body_span == pytest.approx(0.5 * FLAPERON_B777.span)
+    whole = plan_layout(load_case("flaperon3d_guided", [*sets, "tank.z_low=wall"]))
+    assert whole.body_span == pytest.approx(FLAPERON_B777.span)
+    assert whole.span > FLAPERON_B777.span  # the clearance beyond both tips
+    # its [structure] gives the outline only: the plies and the failure criterion are noted as unused
+    extra = ["structure.criterion='tsai_wu'", "structure.le_height=0.12"]
+    assert unused_keys("flaperon3d_guided", extra) == ["structure.criterion"]
+    sim = Simulation.from_case(load_case("flaperon3d_guided", [*sets, "tank.span=0.16", "body.span=full",
+                                                               "tank.z_high=symmetry"]))
+    assert isinstance(sim.body, PrescribedBody)
+    with pytest.raises(InputError, match=r"\[structure\] section is required"):
+        load_case("flaperon3d_guided", ["case.dimension=2"])  # in 2D the flaperon is the flexible section

@@ -212,6 +212,9 @@ _APPLIES_TO = {
        for k in ("flaperon", "c_sigma", "criterion", "front_spar_height", "le_height", "te_closure_height",
                  "spar_plies", "te_closure_plies", "fastener_zone", "erode_rotation", "output_interval")},
 }
+# What a rigid flaperon (case.dimension = 3) reads of its [structure]: the section's outline, nothing of its plies
+_RIGID_FLAPERON_READS = {"structure.flaperon", "structure.front_spar_height", "structure.le_height",
+                         "structure.te_closure_height"}
 # What a one-way section run (`ditchsim structure`: the flaperon under the theory pressure, no SPH water) reads
 # besides [case], [body], [motion], [structure] and [loads]; and the keys that only it reads
 _SECTION_READS = {"water.density", "numerics.dx", "run.until_depth", "run.until_time", "run.snapshots"}
@@ -260,6 +263,9 @@ def unused_keys(name_or_path: str | Path, overrides: Iterable[str] = (), command
                     out.append(name)  # the one-way run has no SPH water
             elif command == "run" and name in _SECTION_ONLY:
                 out.append(name)
+            elif section == "structure" and case.body.shape == "flaperon" and case.case.dimension == 3 \
+                    and name not in _RIGID_FLAPERON_READS:
+                out.append(name)  # the 3D flaperon is rigid: only its outline's keys apply
             elif section == "motion" and case.body.shape == "none":
                 out.append(f"{section}.{key}")  # no body: nothing moves
             elif rule is not None and decided[rule[0]] not in rule[1]:

@@ -72,8 +72,9 @@ class BodySection(_Section):
     """``[body]``: the rigid body entering the water (or ``none`` for tank-only cases)."""
 
     shape: Literal["wedge", "plate", "polygon", "strip", "flaperon", "mesh", "none"] = _field(
-        ..., "Body shape: wedge, plate, polygon (rigid), strip or flaperon (flexible: [structure]), mesh (a closed "
-        "STL or OBJ surface, 3D), or none (hydrostatic tank, dam break)")
+        ..., "Body shape: wedge, plate, polygon (rigid), strip or flaperon (flexible: [structure]; a 3D flaperon is "
+        "rigid, its [structure] optional), mesh (a closed STL or OBJ surface, 3D), or none (hydrostatic tank, dam "
+        "break)")
     deadrise_deg: float = _field(30.0, "Wedge deadrise angle to the calm water (wedge)", "deg",
                                  gt=0.0, lt=90.0)
     half_width: float = _field(0.3, "Wedge half width at its top (wedge)", "m", gt=0.0)
@@ -93,14 +94,23 @@ class BodySection(_Section):
                                  "(unset: 1) (mesh)", "", gt=0.0, le=1.0e6)
     start_depth: float = _field(
         0.0, "Immersion of the lowest body point at t = 0 (0 = touching the calm surface)", "m", ge=0.0)
-    span: float | None = _field(
-        None, "Extent of a 3D plate or wedge along z, centred in the tank; unset (or 'full') spans the tank from "
-        "z wall to z wall, quasi-2D (case.dimension = 3)", "m", gt=0.0)
+    span: Literal["full"] | float | None = _field(
+        None, "Extent of a 3D plate, wedge or flaperon along z, centred in the tank (against a symmetry plane: the "
+        "modelled half); 'full' spans the tank from z wall to z wall, quasi-2D; unset: 'full', except for a "
+        "flaperon: its own structure.flaperon.span (2 m), half of it against a symmetry plane "
+        "(case.dimension = 3)", "m")
 
     @field_validator("span", mode="before")
     @classmethod
     def _span_word(cls, v: Any) -> Any:
-        return None if isinstance(v, str) and v.strip().lower() == "full" else _none_word(v)
+        return "full" if isinstance(v, str) and v.strip().lower() == "full" else _none_word(v)
+
+    @field_validator("span")
+    @classmethod
+    def _span_positive(cls, v: Any) -> Any:
+        if isinstance(v, float) and not (v > 0.0 and math.isfinite(v)):
+            raise ValueError("must be 'full' or a number > 0")
+        return v
 
     @field_validator("points")
     @classmethod
@@ -424,7 +434,8 @@ class Case(_Section):
                              f"body.start_depth = {self.body.start_depth} m")
         if self.body.shape == "polygon" and self.body.points is None:
             raise ValueError("body.points is required when body.shape = 'polygon'")
-        if self.body.shape in ("strip", "flaperon"):
+        rigid_flaperon = self.body.shape == "flaperon" and self.case.dimension == 3  # a rigid body in 3D SPH
+        if self.body.shape in ("strip", "flaperon") and not rigid_flaperon:
             if self.structure is None:
                 raise ValueError(f"a [structure] section is required when body.shape = '{self.body.shape}'")
             if self.motion.kind == "free_drop":
@@ -447,17 +458,18 @@ class Case(_Section):
             raise ValueError(f"a [structure] section applies to body.shape = 'strip' or 'flaperon' only, not "
                              f"{self.body.shape!r}")
         if self.case.dimension == 3:
-            if self.body.shape not in ("none", "plate", "wedge", "mesh"):
+            if self.body.shape not in ("none", "plate", "wedge", "flaperon", "mesh"):
                 raise ValueError(f"body.shape = {self.body.shape!r} is 2D only; allowed with case.dimension = 3: "
-                                 f"'none', 'plate', 'wedge' or 'mesh'")
+                                 f"'none', 'plate', 'wedge', 'flaperon' (rigid) or 'mesh'")
             if self.body.shape == "mesh" and self.body.file is None:
                 raise ValueError("body.file (an STL or OBJ surface) is required when body.shape = 'mesh'")
             if self.tank.baffles:
                 raise ValueError("tank.baffles are 2D only (allowed with case.dimension = 3: none)")
             sp, tsp = self.body.span, self.tank.span
+            sp = None if sp == "full" else sp
             if sp is not None and tsp is not None and sp > tsp:
                 raise ValueError(f"body.span = {sp} m does not fit the tank: tank.span = {tsp} m (allowed: "
-                                 f"body.span <= tank.span, or unset: the full span)")
+                                 f"body.span <= tank.span, or 'full')")
             if sp is not None and sp < self.numerics.dx * (1.0 - 1e-9):
                 raise ValueError(f"body.span = {sp} m is thinner than numerics.dx = {self.numerics.dx} m: the body "
                                  f"would get no particle across it (allowed: body.span >= dx)")

@@ -215,9 +215,10 @@ def flaperon_parts(case, mesh_rule: bool = True):
     from dataclasses import fields
 
     from ditchsim.bodies.flaperon import FLAPERON_B777
+    from ditchsim.cases.schema import StructureSection
     from ditchsim.structure.section import SectionOptions
 
-    st = case.structure
+    st = case.structure if case.structure is not None else StructureSection()  # optional on a rigid 3D flaperon
     allowed = {f.name: f for f in fields(FLAPERON_B777)}
     for k in ("notes", "alpha_deg"):
         allowed.pop(k, None)
@@ -260,8 +261,9 @@ def _rotation(alpha: float) -> np.ndarray:
 
 def flaperon_outline(case) -> Polygon:
     """The section's outer contour (skins and closures, the wetted face at half the skin thickness below the
-    lower skin's mid-plane), at body.alpha_deg with its trailing edge lowest."""
-    params, opt = flaperon_parts(case)
+    lower skin's mid-plane), at body.alpha_deg with its trailing edge lowest (a rigid 3D flaperon has no beam
+    elements, so no element-length rule)."""
+    params, opt = flaperon_parts(case, mesh_rule=case.case.dimension == 2)
     c, xf, xs = params.chord, params.front_spar_x, params.te_spar_x
     t = params.n_ply * params.t_ply + params.core_thickness
     body = np.array([[0.0, -0.5 * t], [c, -0.5 * t], [c, opt.le_height], [c - xf, opt.front_spar_height],

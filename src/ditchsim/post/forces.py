@@ -51,13 +51,13 @@ def theory_curves(case: Case, depth: np.ndarray) -> dict[str, np.ndarray]:
     Empty when there is no closed form: polygons, tank-only cases, table motion, inclined wedge entry.
     """
     b, m = case.body, case.motion
-    if b.shape not in ("plate", "wedge") or m.kind == "table":
+    if b.shape not in ("plate", "wedge", "flaperon") or m.kind == "table":
         return {}
     rho = case.water.density
     y = np.asarray(depth, dtype=float)
     if m.kind == "free_drop":
         return _free_drop_curves(case, y)
-    if b.shape == "plate":
+    if b.shape in ("plate", "flaperon"):  # a flaperon's wetted face is its flat lower skin, at body.alpha_deg
         from ditchsim.theory.plate import force_inclined
 
         alpha = math.radians(b.alpha_deg)
@@ -84,7 +84,8 @@ def _free_drop_curves(case: Case, y: np.ndarray) -> dict[str, np.ndarray]:
     out = {}
     for model, label in models.items():
         e = integrate_entry(float(m.mass_per_span), m.vy, angle, float(np.max(y)), rho=case.water.density,
-                            span=1.0, body=b.shape, model=model, gravity=case.physics.gravity)
+                            span=1.0, body="wedge" if b.shape == "wedge" else "plate", model=model,
+                            gravity=case.physics.gravity)
         # the depth grows monotonically until the body stops; past that, no prediction
         f = np.interp(y, e.depth, e.force, right=np.nan)
         top = float(e.depth[-1])  # the integration's stop event lands within round-off of the last depth asked

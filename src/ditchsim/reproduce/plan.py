@@ -224,20 +224,59 @@ C3D_DX = {"quick": 0.02, "full": 0.01}
 C3D_DEPTH = 0.08  # m
 
 
-def c3d_specs(mode: Mode) -> list[RunSpec]:
-    """The 2D reference plate and the 3D half plates of :data:`C3D_ASPECTS` (the bundled plate30's tank section;
-    tank.span auto: the half span and the clearance beyond its end)."""
+#: the same plates at the inclined 55 / 20 m/s of Fig. 11 (the bundled plate30_inclined's tank section); full
+#: mode only: at 68 m/s of c0 more than at 10 m/s, they cost more than the quick budget holds
+C3D_INCLINED = {"quick": (), "full": C3D_ASPECTS}
+#: the rigid 3D flaperon in the guided ditching (bundled flaperon3d_guided, analogue of Figs 15-16) and the same
+#: section in 2D; full mode only: dx = 0.02 m is the coarsest spacing whose force is not drowned by its ringing,
+#: and it takes about an hour on 2 cores
+C3D_FLAPERON_DX = {"full": 0.02}
+
+
+def c3d_plate_specs(mode: Mode, inclined: bool = False) -> list[RunSpec]:
+    """The 2D reference plate and the 3D half plates (:data:`C3D_ASPECTS`; inclined: those of
+    :data:`C3D_INCLINED` at 55 / 20 m/s), in the bundled plate30's (plate30_inclined's) tank section; tank.span
+    auto: the half span and the clearance beyond its end. Empty when the mode runs none."""
     from ditchsim.cases import load_case
 
     dx = C3D_DX.get(mode.name, mode.dx)
-    chord = float(load_case("plate30").body.length)
+    case, tag = ("plate30_inclined", "c3d_incl") if inclined else ("plate30", "c3d")
+    aspects = C3D_INCLINED.get(mode.name, C3D_ASPECTS) if inclined else C3D_ASPECTS
+    if not aspects:
+        return []
+    chord = float(load_case(case).body.length)
     base = (f"run.until_depth={C3D_DEPTH:g}", "run.snapshots=2", "run.probes=0")
-    out = [RunSpec("c3d_2d", "plate30", base, dx)]
-    for ar in C3D_ASPECTS:
+    out = [RunSpec(f"{tag}_2d", case, base, dx)]
+    for ar in aspects:
         half = 0.5 * ar * chord
-        out.append(RunSpec(f"c3d_ar{ar:g}", "plate30", (*base, "case.dimension=3", f"body.span={half:g}",
-                                                        "tank.z_low=symmetry"), dx))
+        out.append(RunSpec(f"{tag}_ar{ar:g}", case, (*base, "case.dimension=3", f"body.span={half:g}",
+                                                    "tank.z_low=symmetry"), dx))
     return out
+
+
+def flaperon_outline_points(case_name: str = "flaperon3d_guided") -> list[list[float]]:
+    """The outline of the bundled rigid flaperon's section, [[x, y], ...] [m] (the 2D reference's polygon)."""
+    from ditchsim.cases import load_case
+    from ditchsim.coupling.strip import flaperon_outline
+
+    return [[float(x), float(y)] for x, y in flaperon_outline(load_case(case_name)).vertices]
+
+
+def c3d_flaperon_specs(mode: Mode) -> list[RunSpec]:
+    """The rigid 3D flaperon (half model) and its section in 2D, a polygon of the same outline in the same
+    tank section (empty when the mode runs neither: :data:`C3D_FLAPERON_DX`)."""
+    dx = C3D_FLAPERON_DX.get(mode.name)
+    if dx is None:
+        return []
+    pts = "[" + ", ".join(f"[{x!r}, {y!r}]" for x, y in flaperon_outline_points()) + "]"
+    section = ("case.dimension=2", "body.shape='polygon'", f"body.points={pts}")
+    return [RunSpec("c3d_flaperon_2d", "flaperon3d_guided", section, dx),
+            RunSpec("c3d_flaperon", "flaperon3d_guided", (), dx)]
+
+
+def c3d_specs(mode: Mode) -> list[RunSpec]:
+    """Every run of the c3d study: the vertical plates, the inclined ones, the flaperon (in that order)."""
+    return [*c3d_plate_specs(mode), *c3d_plate_specs(mode, inclined=True), *c3d_flaperon_specs(mode)]
 
 
 def runs_for(study: str, mode: Mode) -> list[RunSpec]:

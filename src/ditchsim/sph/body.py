@@ -173,7 +173,7 @@ def body_from_case(case, n: int, b0: int, gravity: float, strip=None, dim: int =
     a 3D body of ``span`` [m] (its free-drop mass is motion.mass_per_span times it)."""
     if case.body.shape == "none":
         return None
-    if case.body.shape in ("strip", "flaperon"):
+    if case.body.shape == "strip" or (case.body.shape == "flaperon" and dim == 2):  # a 3D flaperon is rigid
         from ditchsim.coupling.flexible import FlexibleBody
 
         return FlexibleBody(n, b0, case, strip, gravity)

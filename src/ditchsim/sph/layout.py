@@ -346,7 +346,7 @@ def _plan_layout(case) -> Layout:
         # the mid-line moves as its outline did (lowest point to y = -start_depth)
         raw = strip_outline(np.asarray(case.body.line, dtype=float), float(case.body.thickness))
         strip = strip_from_case(case, float(poly.vertices[0, 1] - raw.vertices[0, 1]))
-    elif poly is not None and case.body.shape == "flaperon":
+    elif poly is not None and case.body.shape == "flaperon" and case.case.dimension == 2:  # 3D: rigid
         from ditchsim.coupling.strip import flaperon_strip
 
         strip = flaperon_strip(case, float(poly.vertices[0, 1] - flaperon_outline(case).vertices[0, 1]))
@@ -375,10 +375,14 @@ def _extruded(case, lay: Layout, margin: float, mesh=None) -> Layout:
     from dataclasses import replace
 
     dx = lay.dx
-    bspan = case.body.span
+    sym = (case.tank.z_low == "symmetry", case.tank.z_high == "symmetry")
+    bspan = None if case.body.span == "full" else case.body.span  # None: the whole span of the tank
     if mesh is not None:
         bspan = float(mesh.bounds[1][2] - mesh.bounds[0][2])
-    sym = (case.tank.z_low == "symmetry", case.tank.z_high == "symmetry")
+    elif case.body.span is None and case.body.shape == "flaperon":  # its own; the half against a symmetry plane
+        from ditchsim.coupling.strip import flaperon_parts
+
+        bspan = flaperon_parts(case, mesh_rule=False)[0].span * (0.5 if any(sym) else 1.0)
     if case.tank.span is not None:
         span = float(case.tank.span)
         _check_span(f"tank.span = {case.tank.span!r} m", span, dx)
@@ -396,7 +400,7 @@ def _extruded(case, lay: Layout, margin: float, mesh=None) -> Layout:
         nzb = max(int(round(float(bspan) / dx)), 1)
         if nzb > nz:
             raise InputError(f"body.span = {bspan!r} m does not fit the tank's span {span:g} m (tank.span); allowed: "
-                             f"body.span <= tank.span, or unset (the full span)")
+                             f"body.span <= tank.span, or 'full'")
         # against a symmetry plane (the half of a symmetric body), else centred between the walls
         k0 = 0 if sym[0] else (nz - nzb if sym[1] else (nz - nzb) // 2)
         body_z = (k0 * dx, (k0 + nzb) * dx)
