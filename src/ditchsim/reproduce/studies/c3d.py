@@ -152,6 +152,7 @@ def _plates(ctx: Context, sec: Section, specs, inclined: bool) -> None:
 
 def _flaperon(ctx: Context, sec: Section, spec2, spec3) -> None:
     """The rigid flaperon in 3D (a half model) against its section in 2D and Eq. 14 (analogue of Figs 15-16)."""
+    from ditchsim.coupling.strip import flaperon_parts
     from ditchsim.sph.layout import plan_layout
     from ditchsim.theory.plate import c_alpha_fit, force_inclined
 
@@ -184,8 +185,8 @@ def _flaperon(ctx: Context, sec: Section, spec2, spec3) -> None:
     sec.metrics["F_3D flaperon / Eq. 14 x span"] = to_eq14
     lw = wetted_length(np.array([FIT_FROM, end]), alpha)
     sec.add(f"**The rigid flaperon (Figs 15-16).** The bundled `{spec3.case}`: the representative section "
-            f"(chord {plan_layout(ref.case).body.bbox()[2] / math.cos(alpha):.3g} m projected, at "
-            f"{case.body.alpha_deg:g} deg) over a span of {span:g} m, as a half model against a symmetry plane, "
+            f"(chord {flaperon_parts(case, mesh_rule=False)[0].chord:g} m, at {case.body.alpha_deg:g} deg) over a "
+            f"span of {span:g} m, as a half model against a symmetry plane, "
             f"guided at {vx:g} m/s forward and {vy:g} m/s down, dx = {run.dx:g} m "
             f"({int(run.summary.get('particles', 0)):,} particles, {int(run.summary.get('steps', 0)):,} steps); "
             f"beside the same outline in 2D (a polygon, the same tank section and dx). Over "
