@@ -46,7 +46,7 @@ def test_wall_pressure_uses_each_body_particles_own_acceleration():
     b = eos.tait_b(RHO0, C0)
     boundary.wall_pressure(2)(pos, rho, p, kind, pid, cells.cell_sorted, cells.cell_start, grid.ncx, grid.ncy,
                               grid.ncz, H, kid, RHO0, b, 0.0, nf, np.ascontiguousarray(acc.T), 0.0, False, 0, 0.0,
-                              0, 0, grid.x0, grid.y0, grid.z0)
+                              0, 0)
     wc = w_const(H, kid)
     for k in range(2):
         i = int(np.flatnonzero(pid == nf + k)[0])

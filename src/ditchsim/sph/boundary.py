@@ -20,7 +20,7 @@ from numba import njit, prange
 
 from ditchsim.sph.eos import density
 from ditchsim.sph.kernels import w_const_dim, w_of_q
-from ditchsim.sph.neighbours import cell_coords, image_planes, in_grid, pair_offset, plane_gap, row_window
+from ditchsim.sph.neighbours import cell_coords, image_planes, pair_offset, row_span
 
 
 @cache
@@ -31,8 +31,7 @@ def wall_pressure(dim: int):
 
     @njit(cache=True, fastmath=False, parallel=True, error_model="numpy")
     def extrapolate_wall_pressure(pos, rho, p, kind, pid, cell, cell_start, ncx, ncy, ncz, h, kid, rho0, b, g,
-                                  b0, body_acc, p_floor, use_floor, sym, lz, lo_cells, hi_cell0, gx0, gy0,
-                                  gz0):
+                                  b0, body_acc, p_floor, use_floor, sym, lz, lo_cells, hi_cell0):
         """Overwrite ``p`` and ``rho`` of every wall (1) and body (2) particle from its fluid neighbours; a
         body particle's own acceleration is ``body_acc[:, pid - b0]`` (module :mod:`ditchsim.sph.body`).
 
@@ -67,14 +66,11 @@ def wall_pressure(dim: int):
             sry = 0.0
             srz = 0.0
             cx, cy, cz = cell_coords(cell[i], ncx, ncy)
-            inside = in_grid(xi, yi, zi, gx0, gy0, gz0, h, ncx, ncy, ncz, three)
             for kimg in range(n_images):
                 p0, p1, zs, zsh = image_planes(kimg, cz, ncz, zi, reach, sym, lz, lo_cells, hi_cell0)
                 for pz in range(p0, p1):
-                    gap_z = plane_gap(zi, gz0, h, pz, zs, zsh, inside and three)
                     for row in range(max(cy - 2, 0), min(cy + 3, ncy)):
-                        j0, j1 = row_window(cell_start, ncx, pz * ncy + row, row, cx, xi, yi, gx0, gy0, h, gap_z,
-                                            support2, inside)
+                        j0, j1 = row_span(cell_start, ncx, pz * ncy + row, cx)
                         for j in range(j0, j1):
                             if kind[j] != 0:
                                 continue

@@ -38,7 +38,7 @@ from functools import cache
 from numba import njit, prange
 
 from ditchsim.sph.kernels import f_of_q, w_const_dim
-from ditchsim.sph.neighbours import cell_coords, image_planes, in_grid, pair_offset, plane_gap, row_window
+from ditchsim.sph.neighbours import cell_coords, image_planes, pair_offset, row_span
 
 
 @cache
@@ -49,7 +49,7 @@ def rates(dim: int):
 
     @njit(cache=True, fastmath=False, parallel=True, error_model="numpy")
     def continuity_rate(pos, vel, rho, kind, cell, cell_start, ncx, ncy, ncz, h, kid, mass, c0, delta, rho0, g,
-                        drho, sym, lz, lo_cells, hi_cell0, gx0, gy0, gz0):
+                        drho, sym, lz, lo_cells, hi_cell0):
         """Fill drho [kg/m^3/s] of the fluid particles (0 elsewhere)."""
         support2 = 4.0 * h * h
         reach = 2.0 * h
@@ -78,14 +78,11 @@ def rates(dim: int):
             sd = 0.0
             sdiff = 0.0
             cx, cy, cz = cell_coords(cell[i], ncx, ncy)
-            inside = in_grid(xi, yi, zi, gx0, gy0, gz0, h, ncx, ncy, ncz, three)
             for kimg in range(n_images):
                 p0, p1, zs, zsh = image_planes(kimg, cz, ncz, zi, reach, sym, lz, lo_cells, hi_cell0)
                 for pz in range(p0, p1):
-                    gap_z = plane_gap(zi, gz0, h, pz, zs, zsh, inside and three)
                     for row in range(max(cy - 2, 0), min(cy + 3, ncy)):
-                        j0, j1 = row_window(cell_start, ncx, pz * ncy + row, row, cx, xi, yi, gx0, gy0, h, gap_z,
-                                            support2, inside)
+                        j0, j1 = row_span(cell_start, ncx, pz * ncy + row, cx)
                         for j in range(j0, j1):
                             dx, dy, dz, r2 = pair_offset(xi, yi, zi, x, y, z, j, zs, zsh, three)
                             if r2 >= support2 or (j == i and kimg == 0):
@@ -102,7 +99,7 @@ def rates(dim: int):
 
     @njit(cache=True, fastmath=False, parallel=True, error_model="numpy")
     def momentum_rate(pos, vel, rho, p, kind, cell, cell_start, ncx, ncy, ncz, h, kid, mass, c0, alpha, g,
-                      acc, mu_max, sym, lz, lo_cells, hi_cell0, gx0, gy0, gz0):
+                      acc, mu_max, sym, lz, lo_cells, hi_cell0):
         """Fill acc [m/s^2] of fluid and body particles and mu_max = max_j |mu_ij| [m/s] (time step)."""
         support2 = 4.0 * h * h
         reach = 2.0 * h
@@ -136,14 +133,11 @@ def rates(dim: int):
             sz = 0.0
             mumax = 0.0
             cx, cy, cz = cell_coords(cell[i], ncx, ncy)
-            inside = in_grid(xi, yi, zi, gx0, gy0, gz0, h, ncx, ncy, ncz, three)
             for kimg in range(n_images):
                 p0, p1, zs, zsh = image_planes(kimg, cz, ncz, zi, reach, sym, lz, lo_cells, hi_cell0)
                 for pz in range(p0, p1):
-                    gap_z = plane_gap(zi, gz0, h, pz, zs, zsh, inside and three)
                     for row in range(max(cy - 2, 0), min(cy + 3, ncy)):
-                        j0, j1 = row_window(cell_start, ncx, pz * ncy + row, row, cx, xi, yi, gx0, gy0, h, gap_z,
-                                            support2, inside)
+                        j0, j1 = row_span(cell_start, ncx, pz * ncy + row, cx)
                         for j in range(j0, j1):
                             if ki == 2 and kind[j] != 0:
                                 continue

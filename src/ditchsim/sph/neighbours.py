@@ -62,65 +62,6 @@ def row_span(cell_start, ncx, row, cx):
     return cell_start[row * ncx + max(cx - 2, 0)], cell_start[row * ncx + min(cx + 2, ncx - 1) + 1]
 
 
-#: the windows of :func:`row_window` are widened by this fraction of a cell: a particle's cell comes from
-#: floor((x - x0) / size) in floating point, so one within round-off of a cell face may sit in either cell
-WINDOW_SLACK = 1e-7
-
-
-@njit(cache=True, inline="always")
-def in_grid(xi, yi, zi, x0, y0, z0, size, ncx, ncy, ncz, three):
-    """Whether the point lies inside the grid's box (else it was clamped into a border cell, and only the full
-    window of :func:`row_span` is sure to hold its neighbours)."""
-    ok = x0 <= xi < x0 + ncx * size and y0 <= yi < y0 + ncy * size
-    if three:
-        ok = ok and z0 <= zi < z0 + ncz * size
-    return ok
-
-
-@njit(cache=True, inline="always")
-def _gap(c, lo, hi, slack):
-    """Distance from c to the interval [lo, hi], less ``slack`` (never below 0)."""
-    g = lo - c if c < lo else (c - hi if c > hi else 0.0)
-    return g - slack if g > slack else 0.0
-
-
-@njit(cache=True, inline="always")
-def plane_gap(zi, z0, size, pz, zs, zsh, use):
-    """Distance along z from ``zi`` to cell plane ``pz`` as its neighbours appear there (z -> zs z + zsh, the
-    mirror image of :func:`image_planes`), less the slack; 0 when ``use`` is False (2D, or outside the grid)."""
-    if not use:
-        return 0.0
-    a = zs * (z0 + pz * size) + zsh
-    b = zs * (z0 + (pz + 1) * size) + zsh
-    return _gap(zi, min(a, b), max(a, b), WINDOW_SLACK * size)
-
-
-@njit(cache=True, inline="always")
-def row_window(cell_start, ncx, row, cy, cx, xi, yi, x0, y0, size, gap_z, support2, inside):
-    """Index range [j0, j1) of the particles of cell row ``row`` (cell y index ``cy``) that can lie within the
-    kernel support of the particle at (xi, yi): :func:`row_span`'s cells cx - 2 .. cx + 2, less those beyond
-    the support's chord at the row's distance (y gap to the row and ``gap_z`` to its plane). Exact: only cells
-    whose every point is at least 2h away are left out (by :data:`WINDOW_SLACK` of a cell, conservatively), so
-    a pass visits the same neighbours in the same order; in 3D it skips about a third of the candidates of the
-    5 x 5 x 5 cells. A particle outside the grid (``inside`` False) gets the full window."""
-    lo = max(cx - 2, 0)
-    hi = min(cx + 2, ncx - 1)
-    if inside:
-        slack = WINDOW_SLACK * size
-        yl = y0 + cy * size
-        gy = _gap(yi, yl, yl + size, slack)
-        gap2 = gy * gy + gap_z * gap_z
-        if gap2 >= support2:
-            return 0, 0
-        rx = (support2 - gap2) ** 0.5 + slack
-        inv = 1.0 / size
-        lo = max(lo, int(np.floor((xi - rx - x0) * inv)))
-        hi = min(hi, int(np.floor((xi + rx - x0) * inv)))
-        if hi < lo:
-            return 0, 0
-    return cell_start[row * ncx + lo], cell_start[row * ncx + hi + 1]
-
-
 @njit(cache=True, inline="always")
 def image_planes(kimg, cz, ncz, zi, reach, sym, lz, lo_cells, hi_cell0):
     """The cell planes to search, and the map z -> sign z + shift, for a particle at ``zi`` in cell plane

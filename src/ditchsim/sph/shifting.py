@@ -20,7 +20,7 @@ from functools import cache
 from numba import njit, prange
 
 from ditchsim.sph.kernels import f_of_q, w_const_dim, w_of_q
-from ditchsim.sph.neighbours import cell_coords, image_planes, in_grid, pair_offset, plane_gap, row_window
+from ditchsim.sph.neighbours import cell_coords, image_planes, pair_offset, row_span
 
 SHIFT_A = 2.0
 SHIFT_R = 0.2
@@ -36,7 +36,7 @@ def shifter(dim: int):
 
     @njit(cache=True, fastmath=False, parallel=True, error_model="numpy")
     def shift_positions(pos, vel, rho, kind, cell, cell_start, ncx, ncy, ncz, h, kid, mass, dx0, dt, shift, sym, lz,
-                        lo_cells, hi_cell0, gx0, gy0, gz0):
+                        lo_cells, hi_cell0):
         """Compute the shift of every fluid particle into ``shift`` (rows x, y[, z]) [m] (zero for others)."""
         support2 = 4.0 * h * h
         reach = 2.0 * h
@@ -61,14 +61,11 @@ def shifter(dim: int):
             gz = 0.0
             ksum = mass / rho[i] * wc  # self contribution W(0) = wc
             cx, cy, cz = cell_coords(cell[i], ncx, ncy)
-            inside = in_grid(xi, yi, zi, gx0, gy0, gz0, h, ncx, ncy, ncz, three)
             for kimg in range(n_images):
                 p0, p1, zs, zsh = image_planes(kimg, cz, ncz, zi, reach, sym, lz, lo_cells, hi_cell0)
                 for pz in range(p0, p1):
-                    gap_z = plane_gap(zi, gz0, h, pz, zs, zsh, inside and three)
                     for row in range(max(cy - 2, 0), min(cy + 3, ncy)):
-                        j0, j1 = row_window(cell_start, ncx, pz * ncy + row, row, cx, xi, yi, gx0, gy0, h, gap_z,
-                                            support2, inside)
+                        j0, j1 = row_span(cell_start, ncx, pz * ncy + row, cx)
                         for j in range(j0, j1):
                             ddx, ddy, ddz, r2 = pair_offset(xi, yi, zi, x, y, z, j, zs, zsh, three)
                             if r2 >= support2 or (j == i and kimg == 0):

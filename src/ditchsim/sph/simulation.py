@@ -174,10 +174,8 @@ class Simulation:
         g, reach = self.grid, 2.0 * scheme.h
         self._sym = layout.symmetry_flags if dim == 3 else 0
         lz = layout.span if dim == 3 else 0.0
-        # the trailing arguments of every neighbour pass: the planes (image_planes), then the grid's lower corner
-        # (row_window)
-        self._search = (self._sym, lz, min(g.ncz, int((reach - g.z0) // g.size) + 1) if dim == 3 else 0,
-                        max(0, int((lz - reach - g.z0) // g.size)) if dim == 3 else 0, g.x0, g.y0, g.z0)
+        self._mirror = (self._sym, lz, min(g.ncz, int((reach - g.z0) // g.size) + 1) if dim == 3 else 0,
+                        max(0, int((lz - reach - g.z0) // g.size)) if dim == 3 else 0)
         self._continuity_rate, self._momentum_rate = equations.rates(dim)
         self._wall_pressure = boundary.wall_pressure(dim)
         self.n_fluid, self.n_wall, self.n_body = nf, nw, nb
@@ -280,16 +278,16 @@ class Simulation:
         """Particle shifting (module :mod:`ditchsim.sph.shifting`), then re-sort the shifted particles."""
         s, g, c = self.scheme, self.grid, self.cells
         shifting.shifter(self.dim)(self.pos, self.vel, self.rho, self.kind, c.cell_sorted, c.cell_start, g.ncx,
-                                   g.ncy, g.ncz, s.h, s.kid, s.mass, s.dx, dt, self._shift, *self._search)
+                                   g.ncy, g.ncz, s.h, s.kid, s.mass, s.dx, dt, self._shift, *self._mirror)
         shifting.apply_shift(self.pos, self._shift)
         if self._sym:
-            integrator.reflect_z(self.pos, self.vel, self.kind, self._sym, self._search[1])
+            integrator.reflect_z(self.pos, self.vel, self.kind, self._sym, self._mirror[1])
         self._sort()
 
     def _continuity(self) -> None:
         s, g, c = self.scheme, self.grid, self.cells
         self._continuity_rate(self.pos, self.vel, self.rho, self.kind, c.cell_sorted, c.cell_start, g.ncx, g.ncy,
-                              g.ncz, s.h, s.kid, s.mass, s.c0, s.delta, s.rho0, s.gravity, self.drho, *self._search)
+                              g.ncz, s.h, s.kid, s.mass, s.c0, s.delta, s.rho0, s.gravity, self.drho, *self._mirror)
 
     def _pressures(self) -> None:
         """EOS of the fluid, then the dummies' pressure extrapolated from it (Adami et al. 2012)."""
@@ -299,7 +297,7 @@ class Simulation:
         eos.fluid_pressure(self.rho, self.kind, self.p, s.rho0, s.b, pf, use_floor)
         b = self._kin
         self._wall_pressure(self.pos, self.rho, self.p, self.kind, self.pid, c.cell_sorted, c.cell_start, g.ncx,
-                            g.ncy, g.ncz, s.h, s.kid, s.rho0, s.b, s.gravity, b.b0, b.pa, pf, use_floor, *self._search)
+                            g.ncy, g.ncz, s.h, s.kid, s.rho0, s.b, s.gravity, b.b0, b.pa, pf, use_floor, *self._mirror)
 
     def _momentum(self) -> None:
         """EOS, dummy pressures and the momentum pass; also the body force."""
@@ -307,7 +305,7 @@ class Simulation:
         s, g, c = self.scheme, self.grid, self.cells
         self._momentum_rate(self.pos, self.vel, self.rho, self.p, self.kind, c.cell_sorted, c.cell_start, g.ncx,
                             g.ncy, g.ncz, s.h, s.kid, s.mass, s.c0, s.alpha, s.gravity, self.acc, self.mu,
-                            *self._search)
+                            *self._mirror)
         forces.body_force(self.acc, self.kind, s.mass, self.force)
         b = self.body
         if b is not None and b.needs_particle_forces:
@@ -335,7 +333,7 @@ class Simulation:
         b = self._kin
         integrator.drift(self.pos, self.vel, self.kind, self.pid, dt, b.b0, b.pd, b.pv)
         if self._sym:
-            integrator.reflect_z(self.pos, self.vel, self.kind, self._sym, self._search[1])
+            integrator.reflect_z(self.pos, self.vel, self.kind, self._sym, self._mirror[1])
         self.t += dt
         self.step_count += 1
         self._sort()
