@@ -617,6 +617,7 @@ def test_c3d_full_mode_recovers_the_inclined_plates_and_the_flaperon(tmp_path):
         assert sec.metrics[f"C_3D span/chord {ar:g}"] == pytest.approx(built_v[ar], rel=1e-9)
         assert sec.metrics[f"C_3D span/chord {ar:g} at 55 / 20 m/s"] == pytest.approx(built_i[ar], rel=1e-9)
     assert sec.metrics["C_3D flaperon, guided"] == pytest.approx(0.77, rel=1e-9)
+    assert sec.metrics["C_3D flaperon, standard deviation of the bins"] == pytest.approx(0.0, abs=1e-9)
     # the 2D law is Eq. 14 with C_alpha 0.7: the whole flaperon is 0.77 x 0.7 / C_alpha(Eq. 10) of Eq. 14 x span
     assert sec.metrics["F_3D flaperon / Eq. 14 x span"] == pytest.approx(0.77 * 0.7 / c_alpha_fit(30.0), rel=1e-9)
     table = read_csv(tmp_path / "report" / "csv" / "c3d_flaperon.csv")
@@ -637,3 +638,21 @@ def test_c3d_quick_mode_says_what_it_leaves_to_full_mode(tmp_path):
     STUDY_FUNCTIONS["c3d"](_ctx(tmp_path, [], QUICK), sec)
     text = "\n".join(sec.lines)
     assert "55 / 20 m/s of Fig. 11 run in full mode only" in text and "flaperon" in text
+
+
+def test_c3d_is_not_biased_low_by_the_2d_forces_own_noise():
+    """C_3D over the linear range is the ratio of the mean forces: with a 2D force that rings by 40 % (rms)
+    about its law and a 3D force exactly C x the law, it recovers C to the noise's standard error, where a
+    least-squares slope of F_3D on F_2D would come out 1 / (1 + 0.4^2) = 0.86 of it (regression dilution)."""
+    from ditchsim.reproduce.studies.c3d import c3d_of
+
+    depth = np.linspace(0.0, 0.08, 2001)[1:]
+    law = 1e6 * depth
+    ring = 1.0 + 0.4 * np.random.default_rng(7).standard_normal(depth.size)
+    _, _, c = c3d_of(depth, 0.8 * 2.0 * law, 2.0, depth, law * ring)
+    se = 0.4 / math.sqrt(np.count_nonzero(depth >= 0.02))
+    assert abs(c / 0.8 - 1.0) < 4.0 * se
+    sel = depth >= 0.02
+    f2 = 2.0 * law[sel] * ring[sel]
+    slope = np.dot(0.8 * 2.0 * law[sel], f2) / np.dot(f2, f2)
+    assert slope / 0.8 < 1.0 - 10.0 * se  # what the least-squares slope would have said

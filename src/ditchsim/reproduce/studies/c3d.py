@@ -11,8 +11,10 @@ metre x span):
 
 * against depth: both forces averaged over the same depth bins (the acoustic ringing of the 2D and 3D runs
   differs; the bins average it out of the ratio);
-* over the linear range (2 cm to the end): the least-squares ratio of F_3D to F_2D x span, one number per
-  plate (the table's ``C_3D [-]``);
+* over the linear range (2 cm to the end): the ratio of the mean forces, mean F_3D / mean (F_2D x span) at the
+  same depths, one number per body (the table's ``C_3D [-]``). Not a least-squares slope of F_3D on
+  F_2D x span: the 2D run's own ringing would bias that low (regression dilution, by 1 / (1 + (rms / mean)^2)
+  of the 2D force; 10-15 % for the guided flaperon, whose force rings by 30-40 %);
 * against the aspect ratio of the wetted footprint, span / L_w with Wagner's wetted length L_w = (pi/2) y /
   sin(alpha) (:func:`ditchsim.theory.end_effect.wetted_length`), beside 3D added-mass theory: the rectangle of
   DNV-RP-C205 Table A-2 and Lamb's ellipse (:mod:`ditchsim.theory.end_effect`), and the paper's 3/4.
@@ -60,7 +62,7 @@ def c3d_of(depth3: np.ndarray, force3: np.ndarray, span: float, depth2: np.ndarr
     per_bin = _binned(depth3, force3, edges) / (_binned(depth2, force2, edges) * span)
     sel = depth3 >= FIT_FROM
     f2 = np.interp(depth3[sel], depth2, force2) * span
-    linear = float(np.dot(force3[sel], f2) / np.dot(f2, f2)) if np.any(sel) else math.nan
+    linear = float(np.sum(force3[sel]) / np.sum(f2)) if np.any(sel) else math.nan
     return centres, per_bin, linear
 
 
@@ -195,7 +197,13 @@ def _flaperon(ctx: Context, sec: Section, spec2, spec3) -> None:
     sec.add(*_table(["depth [cm]", "F_3D [kN]", "F_2D x span [kN]", "Eq. 14 x span [kN]", "C_3D (SPH)"],
                     [(f"{100 * a:.1f}", _f(b / 1e3, ".0f"), _f(c / 1e3, ".0f"), _f(d / 1e3, ".0f"), _f(e))
                      for a, b, c, d, e in zip(centres, f3, f2, eq14, per_bin, strict=True)]))
-    sec.add(f"C_3D of the flaperon over the linear range: {_f(lin)} (the paper's Eq. 20: {PAPER_C3D:g}); its "
+    past = per_bin[np.isfinite(per_bin) & (centres >= FIT_FROM)]
+    spread = float(np.std(past, ddof=1)) if past.size > 1 else math.nan
+    sec.metrics["C_3D flaperon, standard deviation of the bins"] = spread
+    sec.add(f"C_3D of the flaperon over the linear range: {_f(lin)} (the paper's Eq. 20: {PAPER_C3D:g}); the "
+            f"{past.size} bins past {FIT_FROM * 100:g} cm scatter about it by {_f(spread)} (standard deviation: the "
+            f"force's ringing, which the 2D and 3D runs share only in part; standard error of their mean "
+            f"{_f(spread / math.sqrt(past.size) if past.size > 1 else math.nan)}); its "
             f"whole 3D force is {_f(to_eq14)} of Eq. 14 x span (C_alpha of Eq. 10: "
             f"{float(c_alpha_fit(math.degrees(alpha))):.3f}).", "")
     sec.figures.append(_flaperon_force_figure(ctx, run, ref, halves, span, lin, edges, f3, f2))
