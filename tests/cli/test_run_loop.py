@@ -76,8 +76,8 @@ class FakeSimulation:
         if self.fail_at is not None and self.step_count >= self.fail_at:
             raise SimulationError(f"step {self.step_count}: density out of bounds at particle 3 (x = 0.1 m)")
 
-    def state_arrays(self):
-        return {"x": self.x.copy(), "t": np.array(self.t), "step": np.array(self.step_count)}
+    def state_arrays(self, copy=True):
+        return {"x": self.x.copy() if copy else self.x, "t": np.array(self.t), "step": np.array(self.step_count)}
 
     @classmethod
     def restore(cls, case, arrays):

@@ -110,6 +110,9 @@ def test_vtu_readable_back_by_meshio(tmp_path):
     assert np.allclose(m.point_data["pressure"], f["pressure"])
     assert np.array_equal(m.point_data["kind"], f["kind"])
     assert read_vtu(p).points.shape == (50, 3)
+    # single precision on disk (VTK Float32), each value the float64 rounded once
+    assert m.points.dtype == np.float32 and m.point_data["pressure"].dtype == np.float32
+    assert np.array_equal(m.point_data["pressure"], f["pressure"].astype(np.float32))
     with pytest.raises(ValueError, match="pressure"):
         write_vtu(tmp_path / "bad.vtu", {**f, "pressure": np.zeros(3)})
     assert not (tmp_path / "bad.vtu").exists()

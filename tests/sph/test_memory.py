@@ -64,14 +64,14 @@ def test_info_reports_arrays_and_the_checks_figure_apart():
 def test_refusal_names_the_estimate_and_the_machines_memory():
     from ditchsim.cases import load_case
 
-    case = load_case("dambreak", ["numerics.dx=0.0001"])  # 2e8 particles: ~70 GiB
+    case = load_case("dambreak", ["numerics.dx=0.0001"])  # 2e8 particles: ~55 GiB
     est = Simulation.estimate_memory(case)
     avail = min(available_memory_bytes() or 2**35, 2**35)  # this machine's, at most 32 GiB
     with pytest.raises(InputError) as err:
         check_memory(case, est, avail)
     msg = str(err.value)
     gib = 2.0**30
-    assert est > 64 * gib
+    assert est > 32 * gib  # above any avail this test allows
     assert f"numerics.dx = 0.0001 m needs about {est / gib:.2f} GiB" in msg
     assert f"only {avail / gib:.2f} GiB is available" in msg
     assert "increase numerics.dx" in msg

@@ -37,6 +37,28 @@ def test_step_result_and_probes(wedge_case):
     assert set(np.unique(f["kind"])) == {0, 1, 2}
 
 
+def test_snapshot_fields_are_the_state_in_particle_id_order(wedge_case):
+    sim = Simulation.from_case(wedge_case)
+    for _ in range(3):
+        sim.step()
+    assert not np.array_equal(sim.pid, np.arange(len(sim.pid)))  # the cell sort has reordered the particles
+    f = sim.snapshot_fields()
+    o = np.argsort(sim.pid)
+    # single precision (io.vtu): the state rounded once, in particle-id order
+    assert f["position"].dtype == np.float32 and np.array_equal(f["position"], sim.pos[:, o].T.astype(np.float32))
+    assert np.array_equal(f["velocity"], sim.vel[:, o].T.astype(np.float32))
+    assert np.array_equal(f["pressure"], sim.p[o].astype(np.float32))
+    assert np.array_equal(f["kind"], sim.kind[o])
+
+
+def test_checkpoint_views_are_the_state_and_copies_are_not():
+    sim = Simulation.from_case(coarse_wedge())
+    views, copies = sim.state_arrays(copy=False), sim.state_arrays()
+    assert np.shares_memory(views["x"], sim.pos) and np.shares_memory(views["rho"], sim.rho)
+    assert not np.shares_memory(copies["x"], sim.pos)
+    assert all(np.array_equal(views[k], copies[k]) for k in copies)
+
+
 def test_restore_continues_bit_for_bit():
     case = coarse_wedge("motion.kind='free_drop'", "motion.mass_per_span=50.0")
     a = Simulation.from_case(case)

@@ -4,6 +4,11 @@ collection that lists them with their times, both written atomically.
 Fields (point data): ``velocity`` (3-vector, z = 0), ``pressure`` [Pa], ``density`` [kg/m^3] and ``kind``
 (0 fluid, 1 wall, 2 body); any other (N,) or (N, 2) array given is written too. Positions are padded to 3D
 (z = 0) because VTK points are 3D.
+
+Points and real fields are written in single precision (VTK Float32, as DualSPHysics writes its VTK
+files): seven significant digits, a micrometre on a 10 m tank, for pictures and post-processing; the
+quantitative outputs are the CSV tables. It halves what meshio's XML writer holds while it encodes a field
+(the largest array, copied, compressed and base64-encoded at once), which is the peak of a run's memory.
 """
 
 from __future__ import annotations
@@ -22,9 +27,9 @@ __all__ = ["PvdSeries", "read_pvd", "read_vtu", "write_vtu"]
 
 
 def _pad3(a: np.ndarray) -> np.ndarray:
-    a = np.asarray(a, dtype=float)
+    a = np.asarray(a, dtype=np.float32)
     if a.ndim == 2 and a.shape[1] == 2:
-        return np.column_stack([a, np.zeros(a.shape[0])])
+        return np.column_stack([a, np.zeros(a.shape[0], dtype=np.float32)])
     return a
 
 
@@ -42,9 +47,11 @@ def write_vtu(path: str | os.PathLike[str], fields: dict[str, np.ndarray]) -> No
         a = np.asarray(arr)
         if a.shape[0] != n:
             raise ValueError(f"snapshot field {name!r} has {a.shape[0]} values for {n} particles")
-        point_data[name] = _pad3(a) if a.ndim == 2 else (a.astype(np.int32) if a.dtype.kind in "iub" else
-                                                          a.astype(float))
-    cells = [("vertex", np.arange(n, dtype=np.int64).reshape(-1, 1))]
+        # asarray, not astype: a field already of the written type is not copied (a snapshot's peak memory)
+        point_data[name] = _pad3(a) if a.ndim == 2 else np.asarray(a, dtype=np.int32 if a.dtype.kind in "iub"
+                                                                   else np.float32)
+    # 32-bit connectivity while it can hold the count: meshio builds the offsets in the same type
+    cells = [("vertex", np.arange(n, dtype=np.int32 if n < 2**31 else np.int64).reshape(-1, 1))]
     mesh = meshio.Mesh(pos, cells, point_data=point_data)
     with atomic_path(path, suffix=".vtu") as tmp:
         meshio.write(tmp, mesh, file_format="vtu", binary=True)

@@ -26,25 +26,27 @@ from ditchsim.errors import InputError
 # p, ax, ay, drho, mu_max; int8 kind x2, int32 id x2, int32 cell x2 and order. Not what a run needs: see below.
 BYTES_PER_PARTICLE = 8 * (5 * 2 + 5) + 1 * 2 + 4 * 2 + 4 * 3
 # What the memory check counts (Simulation.estimate_memory): the peak resident memory of a run, measured.
-# A run holds about twice its arrays at its peak: building the case makes the lattice several times over, a
-# VTU snapshot copies and pads the fields in particle-id order and meshio encodes them (about 110 B/particle
-# more than a run without snapshots), a checkpoint copies the state (about 70 B/particle).
-# Measured 2026-12-15 by benchmarks/bench_memory.py on the project's 2-core x86_64 machine (23.5 GiB, Python
-# 3.11.7, NumPy + Numba 0.68.1, omp layer): `ditchsim run wedge30 --max-steps 5` (initial snapshot and
-# checkpoints included) at dx = 0.0025, 0.0018, 0.0012 m (100,968 / 192,325 / 427,348 particles) peaked at
-# 269.1 / 300.1 / 377.9 MB: growth 339 and 331 bytes/particle (fit 332.8), base 235.7 MB (the solver alone,
-# Simulation.from_case + 5 steps: 155.8 bytes/particle + 215.0 MB). The same day, through ditchsim.sph.footprint
-# (3 steps): dambreak at dx = 0.01 / 0.005 m grew by 344 bytes/particle, plate30_inclined at 0.01 / 0.005 m by
-# 334. The check's figures round these up (360 is ~5 % over the largest growth, 344);
-# tests/sph/test_memory.py keeps the per-particle one above a new measurement.
-PEAK_BYTES_PER_PARTICLE = 360
-PEAK_BASE_BYTES = 250_000_000
-# 3D (case.dimension = 3: a third row of positions, velocities and accelerations and their sort buffers, 205-212
-# bytes/particle of solver arrays). Measured 2026-12-17 on the same machine by benchmarks/bench_memory.py
-# --set case.dimension=3 (`ditchsim run`, 3 steps): hydrostatic with z walls at 108,863 / 289,017 particles
-# grew by 329.9 bytes/particle (base 209.5 MB), the dam break between symmetry planes at 101,868 / 302,022 by
-# 355.3 (base 210.9 MB). The check counts 375 (~5 % over the larger); the 2D base covers both bases.
-PEAK_BYTES_PER_PARTICLE_3D = 375
+# A run's peak is its arrays plus a VTU snapshot: the fields in particle-id order (single precision, 36
+# bytes/particle in 3D), the vertex cells, and meshio encoding one field at a time (the field copied,
+# compressed and base64-encoded at once). A checkpoint writes views of the state, and building the case
+# holds the lattice blocks once beside the arrays; both stay below the snapshot.
+# Measured 2026-12-20 by benchmarks/bench_memory.py on the project's 2-core x86_64 machine (23.5 GiB, Python
+# 3.11.7, NumPy + Numba 0.68.1, omp layer), `ditchsim run --max-steps` (initial snapshot and checkpoints
+# included): wedge30 at dx = 0.0025, 0.0018, 0.0012 m (100,968 / 192,325 / 427,348 particles) peaked at
+# 288.6 / 311.3 / 368.5 MB: growth 248.4 and 243.2 bytes/particle (fit 244.4, base 264.1 MB); dambreak at
+# dx = 0.01 / 0.005 m grew by 255.9, plate30_inclined at 0.01 / 0.005 m by 254.2 (the 2026-12-15 figures,
+# 331-344, were before the snapshots went to single precision and the checkpoints to views). The check's
+# figures round these up (270 is ~5 % over the largest growth, 255.9; the base 280 MB over the measured 262.8
+# to 265.7 MB); tests/sph/test_memory.py keeps the per-particle ones above a new measurement.
+PEAK_BYTES_PER_PARTICLE = 270
+PEAK_BASE_BYTES = 280_000_000
+# 3D (case.dimension = 3: a third row of positions, velocities and accelerations and their sort buffers, 186-210
+# bytes/particle of solver arrays with the cell list). Measured 2026-12-20 on the same machine by
+# benchmarks/bench_memory.py --set case.dimension=3 (`ditchsim run`, 3 steps): hydrostatic with z walls
+# (tank.span 0.3) at 108,863 / 289,017 particles grew by 249.5 bytes/particle (base 263.7 MB), the dam break
+# between symmetry planes (tank.span 0.2) at 142,090 / 397,613 by 275.4 (base 264.3 MB); before the change of
+# 2026-12-20, 330 and 355. The check counts 290 (~5 % over the larger).
+PEAK_BYTES_PER_PARTICLE_3D = 290
 
 
 def peak_memory_bytes(n: int, n_cells: int, shifting: bool = False, dim: int = 2) -> int:

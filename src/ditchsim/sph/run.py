@@ -284,7 +284,7 @@ class _Loop:
             "wall_time_s": self.wall_before + wall_s, "solver_time_s": self.solver_before + solver_s,
             "resumes": self.resumes, "code": code_identity(),
         }
-        self.last_ckpt = save_checkpoint(self.rd.checkpoints, self.sim.step_count, self.sim.state_arrays(),
+        self.last_ckpt = save_checkpoint(self.rd.checkpoints, self.sim.step_count, self.sim.state_arrays(copy=False),
                                          meta)
 
     def restore_meta(self, meta: dict[str, Any]) -> None:

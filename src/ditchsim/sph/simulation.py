@@ -42,6 +42,15 @@ MAX_EXCLUDED_FRACTION = 0.005
 _AXES = ("x", "y", "z")
 
 
+def _gather_columns(rows: np.ndarray, order: np.ndarray) -> np.ndarray:
+    """``rows[:, order].T`` as a new C-ordered (n, dim) array in the snapshots' single precision
+    (:mod:`ditchsim.io.vtu`), built a row at a time: a snapshot's peak memory holds one copy of the field."""
+    out = np.empty((order.size, rows.shape[0]), dtype=np.float32)
+    for k in range(rows.shape[0]):
+        out[:, k] = rows[k, order]
+    return out
+
+
 @dataclass(frozen=True)
 class SchemeConfig:
     """Numerical scheme parameters (SI)."""
@@ -136,8 +145,10 @@ class Simulation:
         dim = self.dim = layout.dim
         nf, nw, nb = len(fluid), len(wall), len(body)
         n = nf + nw + nb
-        pts = np.concatenate([fluid, wall, body]) if n else np.zeros((0, dim))
-        self.pos = np.ascontiguousarray(pts.T)
+        # the blocks go straight into the state rows (no concatenated copy: the build's peak memory)
+        self.pos = np.empty((dim, n))
+        for lo, block in zip((0, nf, nf + nw), (fluid, wall, body), strict=True):
+            self.pos[:, lo:lo + len(block)] = block.T
         self.vel = np.zeros((dim, n))
         self.rho = np.full(n, scheme.rho0)
         if scheme.gravity > 0.0 and nf:
@@ -148,7 +159,8 @@ class Simulation:
         self.drho = np.zeros(n)
         self.p = np.zeros(n)
         self.mu = np.zeros(n)
-        self.kind = np.concatenate([np.full(nf, FLUID), np.full(nw, WALL), np.full(nb, BODY)]).astype(np.int8)
+        self.kind = np.empty(n, dtype=np.int8)
+        self.kind[:nf], self.kind[nf:nf + nw], self.kind[nf + nw:] = FLUID, WALL, BODY
         self.pid = np.arange(n, dtype=np.int32)
         self._buf_pos = np.zeros((dim, n))
         self._buf_vel = np.zeros((dim, n))
@@ -238,7 +250,7 @@ class Simulation:
     def estimate_memory(case) -> int:
         """Peak resident memory [bytes] a run of ``case`` will need, from its layout alone (nothing allocated):
         the measured figures of :func:`ditchsim.sph.layout.peak_memory_bytes` (a fixed base, and per particle
-        about 2.5 x what :attr:`nbytes` counts: the solver's arrays alone), which the memory check compares
+        about 1.3 to 1.9 x what :attr:`nbytes` counts: the solver's arrays alone), which the memory check compares
         with the machine's available memory."""
         lay = plan_layout(case)
         return peak_memory_bytes(sum(count_particles(lay)), count_cells(lay), bool(case.numerics.shifting), lay.dim)
@@ -405,11 +417,12 @@ class Simulation:
 
     def snapshot_fields(self) -> dict[str, np.ndarray]:
         """Particle fields in particle-id order, for VTU output."""
-        o = np.argsort(self.pid, kind="stable")
-        o = o[self.kind[o] < EXCLUDED_DENSITY]  # excluded spray is out of the simulation and the pictures
-        return {"position": self.pos[:, o].T.copy(),
-                "velocity": self.vel[:, o].T.copy(),
-                "pressure": self.p[o].copy(), "density": self.rho[o].copy(),
+        o = np.empty(len(self.pid), dtype=np.int32)  # particle-id order: pid is a permutation, o its inverse
+        o[self.pid] = np.arange(len(self.pid), dtype=np.int32)
+        if self.kind.max(initial=0) >= EXCLUDED_DENSITY:
+            o = o[self.kind[o] < EXCLUDED_DENSITY]  # excluded spray is out of the simulation and the pictures
+        return {"position": _gather_columns(self.pos, o), "velocity": _gather_columns(self.vel, o),
+                "pressure": self.p[o].astype(np.float32), "density": self.rho[o].astype(np.float32),
                 "kind": self.kind[o].astype(np.int32)}
 
     @property
@@ -480,11 +493,16 @@ class Simulation:
             self.body.health(where)
 
     # ---------------------------------------------------------------- restart
-    def state_arrays(self) -> dict[str, np.ndarray]:
-        """Everything needed to continue bit for bit (particle arrays in their current order + scalars)."""
-        out = {k: v.copy() for k, v in self._named_rows()}
-        out["kind"] = self.kind.copy()
-        out["pid"] = self.pid.copy()
+    def state_arrays(self, copy: bool = True) -> dict[str, np.ndarray]:
+        """Everything needed to continue bit for bit (particle arrays in their current order + scalars).
+
+        ``copy=False`` gives views of the live particle arrays instead of copies, for a caller that writes
+        them out before the next step (a checkpoint: no second copy of the state at the run's peak memory).
+        """
+        take = np.copy if copy else np.asarray
+        out = {k: take(v) for k, v in self._named_rows()}
+        out["kind"] = take(self.kind)
+        out["pid"] = take(self.pid)
         out["scalars"] = np.array([self.t, float(self.step_count), self.dt_next, self.dt_min, self.dt_max])
         body = self.body.state() if self.body is not None else np.zeros(3 * self.dim)
         out["body"] = np.concatenate([body, self.force])
