@@ -526,10 +526,10 @@ def test_c3d_recovers_the_end_effect_built_into_the_3d_runs(tmp_path):
     the study recovers C over the linear range and per depth bin, and writes the table with the issue's
     columns."""
     from ditchsim.io.csv import FORCE_COLUMNS_3D
-    from ditchsim.reproduce.plan import C3D_ASPECTS, c3d_specs
+    from ditchsim.reproduce.plan import C3D_ASPECTS, c3d_plate_specs
     from ditchsim.sph.layout import plan_layout
 
-    specs = c3d_specs(QUICK)
+    specs = c3d_plate_specs(QUICK)  # the vertical entry (the inclined one's runs are left missing)
     law2 = plate_law(0.7)
     built = dict(zip(C3D_ASPECTS, (0.45, 0.6, 0.8, 0.9), strict=True))
     outcomes = [write_run(tmp_path, specs[0], law2)]
@@ -547,7 +547,8 @@ def test_c3d_recovers_the_end_effect_built_into_the_3d_runs(tmp_path):
         outcomes.append(Outcome(spec, rd.path, "ran"))
     sec = _section("c3d")
     STUDY_FUNCTIONS["c3d"](_ctx(tmp_path, outcomes), sec)
-    assert not sec.missing and not sec.error
+    # the inclined entry stops at its missing 2D reference, and says so
+    assert not sec.error and len(sec.missing) == 1 and "c3d_incl_2d" in sec.missing[0]
     for ar, c in built.items():
         assert sec.metrics[f"C_3D span/chord {ar:g}"] == pytest.approx(c, rel=1e-9)
     table = read_csv(tmp_path / "report" / "csv" / "c3d_table.csv")
@@ -629,15 +630,22 @@ def test_c3d_full_mode_recovers_the_inclined_plates_and_the_flaperon(tmp_path):
                                list(built_i.values()), rtol=1e-9)
 
 
-def test_c3d_quick_mode_says_what_it_leaves_to_full_mode(tmp_path):
+def test_c3d_quick_mode_runs_the_square_inclined_plate_and_says_what_it_leaves_to_full_mode(tmp_path):
     from ditchsim.reproduce.plan import c3d_flaperon_specs, c3d_plate_specs, c3d_specs
 
-    assert c3d_plate_specs(QUICK, inclined=True) == [] and c3d_flaperon_specs(QUICK) == []
-    assert c3d_specs(QUICK) == c3d_plate_specs(QUICK)
+    inclined = c3d_plate_specs(QUICK, inclined=True)
+    assert len(inclined) == 2 and c3d_flaperon_specs(QUICK) == []
+    assert c3d_specs(QUICK) == c3d_plate_specs(QUICK) + inclined
+    law2 = plate_law(0.7)
+    outcomes = [write_run(tmp_path, inclined[0], law2), _write_3d(tmp_path, inclined[1], law2, 0.65)]
     sec = _section("c3d")
-    STUDY_FUNCTIONS["c3d"](_ctx(tmp_path, [], QUICK), sec)
+    STUDY_FUNCTIONS["c3d"](_ctx(tmp_path, outcomes, QUICK), sec)
+    # the one inclined plate is labelled by its own planform (span / chord 1), not by the first of C3D_ASPECTS
+    assert sec.metrics["C_3D span/chord 1 at 55 / 20 m/s"] == pytest.approx(0.65, rel=1e-9)
+    assert not any(k.startswith("C_3D span/chord 0.5 at") for k in sec.metrics)
     text = "\n".join(sec.lines)
-    assert "55 / 20 m/s of Fig. 11 run in full mode only" in text and "flaperon" in text
+    assert "C_3D is 0.650 (span / chord 1)" in text
+    assert "flaperon in the guided ditching (Figs 15-16) runs in full mode only" in text
 
 
 def test_c3d_is_not_biased_low_by_the_2d_forces_own_noise():

@@ -224,9 +224,10 @@ C3D_DX = {"quick": 0.02, "full": 0.01}
 C3D_DEPTH = 0.08  # m
 
 
-#: the same plates at the inclined 55 / 20 m/s of Fig. 11 (the bundled plate30_inclined's tank section); full
-#: mode only: at 68 m/s of c0 more than at 10 m/s, they cost more than the quick budget holds
-C3D_INCLINED = {"quick": (), "full": C3D_ASPECTS}
+#: the same plates at the inclined 55 / 20 m/s of Fig. 11 (the bundled plate30_inclined's tank section): the
+#: square plate in quick mode (its c0, 1,408 m/s against 272 at 10 m/s, makes it ~5 min on 2 cores, which the
+#: quick budget holds once), every planform in full mode
+C3D_INCLINED = {"quick": (1.0,), "full": C3D_ASPECTS}
 #: the rigid 3D flaperon in the guided ditching (bundled flaperon3d_guided, analogue of Figs 15-16) and the same
 #: section in 2D; full mode only: dx = 0.02 m is the coarsest spacing whose force is not drowned by its ringing,
 #: and it takes about an hour on 2 cores

@@ -3,10 +3,11 @@ took from its 3D SPH of a rigid flaperon, Figs 15-16).
 
 The 30 deg plate of the bundled ``plate30`` enters at 10 m/s with spans of 0.5, 1, 2 and 4 chords, each as
 half a plate against a free-slip symmetry plane at mid-span (:data:`ditchsim.reproduce.plan.C3D_ASPECTS`),
-beside the 2D plate at the same dx; in full mode the same plates also enter at the inclined 55 / 20 m/s of
-Fig. 11 (``plate30_inclined``), and the rigid flaperon of ``flaperon3d_guided`` (chord 1.2 m, span 2 m, a half
-model) is guided at 68.42 / 10.16 m/s beside its section in 2D, a polygon of the same outline (Figs 15-16:
-force against depth, against Eq. 14 x span, and the pressure on its lower skin). C_3D = F_3D / (F_2D per
+beside the 2D plate at the same dx; the same plates also enter at the inclined 55 / 20 m/s of Fig. 11
+(``plate30_inclined``: the square one in quick mode, all four in full mode), and in full mode the rigid
+flaperon of ``flaperon3d_guided`` (chord 1.2 m, span 2 m, a half model) is guided at 68.42 / 10.16 m/s
+beside its section in 2D, a polygon of the same outline (Figs 15-16: force against depth, against Eq. 14 x
+span, and the pressure on its lower skin). C_3D = F_3D / (F_2D per
 metre x span):
 
 * against depth: both forces averaged over the same depth bins (the acoustic ringing of the 2D and 3D runs
@@ -30,7 +31,7 @@ import numpy as np
 
 from ditchsim.io.csv import write_csv
 from ditchsim.post.figures import _plt
-from ditchsim.reproduce.plan import C3D_ASPECTS, C3D_DEPTH, c3d_flaperon_specs, c3d_plate_specs
+from ditchsim.reproduce.plan import C3D_DEPTH, c3d_flaperon_specs, c3d_plate_specs
 from ditchsim.reproduce.studies.common import Context, Section, _f, _table
 from ditchsim.theory.end_effect import c3d_ellipse, c3d_rectangle, wetted_length
 
@@ -83,7 +84,8 @@ def analyse(ctx: Context, sec: Section) -> None:
 
 
 def _plates(ctx: Context, sec: Section, specs, inclined: bool) -> None:
-    """C_3D of the plates ``specs`` (the 2D reference first, then the 3D half plates in C3D_ASPECTS' order)."""
+    """C_3D of the plates ``specs`` (the 2D reference first, then the 3D half plates; each labelled by its own
+    span / chord)."""
     from ditchsim.sph.layout import plan_layout
 
     ref = ctx.data(specs[0], sec)
@@ -94,13 +96,17 @@ def _plates(ctx: Context, sec: Section, specs, inclined: bool) -> None:
     entry = f"{float(m.vx):g} / {float(m.vy):g} m/s" if inclined else f"{float(m.vy):g} m/s"
     tag = "_inclined" if inclined else ""
     rows, curves = [], []
-    for spec, ar in zip(specs[1:], C3D_ASPECTS, strict=False):
+    chord = float(ref.case.body.length)
+    for spec in specs[1:]:
         run = ctx.data(spec, sec)
         if run is None:
             continue
         lay = plan_layout(run.case)
         halves = 2.0 if lay.z_symmetry[0] else 1.0  # a half model against the mid-span plane
         span = halves * lay.body_span
+        # the planform asked for (body.span; the layout's span is whole spacings), of the run itself: a mode
+        # may run some of C3D_ASPECTS only
+        ar = round(halves * float(run.case.body.span) / chord, 6)
         d, c, lin = c3d_of(run.depth, halves * run.fy, span, ref.depth, ref.fy)
         fp = span / wetted_length(d, alpha)
         curves.append((ar, span, d, c, fp))
@@ -133,8 +139,8 @@ def _plates(ctx: Context, sec: Section, specs, inclined: bool) -> None:
         sec.metrics[f"C_3D span/chord {r[0]:g}{suffix}"] = r[2]
     lo = min(rows, key=lambda r: r[2])
     hi = max(rows, key=lambda r: r[2])
-    sec.add(f"C_3D runs from {_f(lo[2])} (span / chord {lo[0]:g}) to {_f(hi[2])} (span / chord {hi[0]:g}). "
-            + _paper_words(rows), "")
+    sec.add((f"C_3D runs from {_f(lo[2])} (span / chord {lo[0]:g}) to {_f(hi[2])} (span / chord {hi[0]:g}). "
+             if len(rows) > 1 else f"C_3D is {_f(lo[2])} (span / chord {lo[0]:g}). ") + _paper_words(rows), "")
     spread = _overlap_spread(curves)
     ratio = np.concatenate([c / c3d_rectangle(fp) for _, _, _, c, fp in curves])
     ratio = ratio[np.isfinite(ratio)]
