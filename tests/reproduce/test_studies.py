@@ -525,26 +525,13 @@ def test_c3d_recovers_the_end_effect_built_into_the_3d_runs(tmp_path):
     """3D half plates whose whole force is C x the 2D force per metre x span, for a chosen C per planform:
     the study recovers C over the linear range and per depth bin, and writes the table with the issue's
     columns."""
-    from ditchsim.io.csv import FORCE_COLUMNS_3D
     from ditchsim.reproduce.plan import C3D_ASPECTS, c3d_plate_specs
-    from ditchsim.sph.layout import plan_layout
 
     specs = c3d_plate_specs(QUICK)  # the vertical entry (the inclined one's runs are left missing)
     law2 = plate_law(0.7)
     built = dict(zip(C3D_ASPECTS, (0.45, 0.6, 0.8, 0.9), strict=True))
     outcomes = [write_run(tmp_path, specs[0], law2)]
-    for spec, ar in zip(specs[1:], C3D_ASPECTS, strict=True):
-        case = load_case(spec.case, list(spec.all_overrides))
-        half = plan_layout(case).body_span
-        rd = RunDir(tmp_path / spec.dirname).prepare(fresh=True)
-        rd.write_case(dump_case(case))
-        depth = np.linspace(0.0, float(case.run.until_depth), ROWS + 1)[1:]
-        t = depth / float(case.motion.vy)
-        fy = built[ar] * np.asarray(law2(case, depth)) * half  # the half plate's share of C x F_2D x span
-        zero = np.zeros_like(fy)
-        write_csv(rd.forces, FORCE_COLUMNS_3D, zip(t, depth, zero, fy, zero, strict=True))
-        rd.write_summary({"status": "completed", "case_hash": case_hash(case), "steps": ROWS, "particles": 1000})
-        outcomes.append(Outcome(spec, rd.path, "ran"))
+    outcomes += [_write_3d(tmp_path, s, law2, built[ar]) for s, ar in zip(specs[1:], C3D_ASPECTS, strict=True)]
     sec = _section("c3d")
     STUDY_FUNCTIONS["c3d"](_ctx(tmp_path, outcomes), sec)
     # the inclined entry stops at its missing 2D reference, and says so

@@ -68,6 +68,13 @@ class CaseSection(_Section):
            "z along the span; forces in N; body.shape none, plate or wedge)")
 
 
+def _positive_or_word(v: Any, word: str) -> Any:
+    """A key that is ``word`` or a finite number > 0: refuse any other number."""
+    if isinstance(v, float) and not (v > 0.0 and math.isfinite(v)):
+        raise ValueError(f"must be '{word}' or a number > 0")
+    return v
+
+
 class BodySection(_Section):
     """``[body]``: the rigid body entering the water (or ``none`` for tank-only cases)."""
 
@@ -108,9 +115,7 @@ class BodySection(_Section):
     @field_validator("span")
     @classmethod
     def _span_positive(cls, v: Any) -> Any:
-        if isinstance(v, float) and not (v > 0.0 and math.isfinite(v)):
-            raise ValueError("must be 'full' or a number > 0")
-        return v
+        return _positive_or_word(v, "full")
 
     @field_validator("points")
     @classmethod
@@ -384,9 +389,7 @@ class StructureSection(_Section):
     @field_validator("element_length")
     @classmethod
     def _positive(cls, v: Any) -> Any:
-        if isinstance(v, float) and not (v > 0.0 and math.isfinite(v)):
-            raise ValueError("must be 'auto' or a number > 0")
-        return v
+        return _positive_or_word(v, "auto")
 
 
 class LoadsSection(_Section):
