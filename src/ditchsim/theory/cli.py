@@ -37,7 +37,10 @@ Span = Annotated[float, typer.Option("--span", help="span l [m]")]
 CAlpha = Annotated[float | None, typer.Option("--c-alpha", help="C_alpha [-] (default: Eq. 10)")]
 # the section parameters of Eq. 18 (defaults: the representative flaperon), shared by every envelope command
 CSigma = Annotated[float, typer.Option("--c-sigma", help="C_sigma, [2, 3] (Eq. 19)")]
-C3d = Annotated[float, typer.Option("--c3d", help="C_3D (Eq. 20)")]
+C3d = Annotated[float, typer.Option(
+    "--c3d", help="C_3D (Eq. 20). Default: the paper's 3/4. Measured in 3D SPH by `ditchsim reproduce --only c3d` "
+    "(docs/sph3d.md): 0.56-0.93 for 30 deg plates of span 0.5-4 chords, 0.84 for the rigid flaperon at one "
+    "spacing, not yet converged")]
 ArmD = Annotated[float, typer.Option("--d", help="moment arm d [m]")]
 WidthW = Annotated[float, typer.Option("--w", help="section width w [m]")]
 NPly = Annotated[int, typer.Option("--n-ply", help="plies per skin")]
