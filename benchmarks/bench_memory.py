@@ -9,8 +9,9 @@ Each size runs in a fresh interpreter (ditchsim.sph.footprint), which reports it
 
 The least-squares line of peak RSS against particles gives the growth per particle (the slope, bytes per
 particle = delta peak RSS / delta n) and the fixed base (the intercept). The memory check's figures
-(PEAK_BYTES_PER_PARTICLE, PEAK_BASE_BYTES in ditchsim.sph.layout) come from the ``run`` line of this
-benchmark; it says whether they still cover what it measured. ``--set KEY=VALUE`` (repeatable) overrides the
+(PEAK_BYTES_PER_PARTICLE, PEAK_BASE_BYTES in ditchsim.sph.layout, plus in 2D the neighbour list's exact size,
+layout.pair_list_bytes) come from the ``run`` line of this benchmark; it says whether they still cover what
+it measured. ``--set KEY=VALUE`` (repeatable) overrides the
 case as ``ditchsim run --set`` does; a 3D case (``case.dimension = 3``, read from the loaded case) is compared
 with PEAK_BYTES_PER_PARTICLE_3D instead.
 
@@ -35,6 +36,7 @@ from ditchsim.sph.layout import (
     PEAK_BASE_BYTES,
     PEAK_BYTES_PER_PARTICLE,
     PEAK_BYTES_PER_PARTICLE_3D,
+    pair_list_bytes,
 )
 
 MB = 1.0e6
@@ -61,7 +63,9 @@ def main() -> None:
     dxs = [float(v) for v in args.dx.split(",")]
     if len(dxs) < 2:
         ap.error("--dx needs at least two sizes")
-    dim = int(load_case(args.case, args.set).case.dimension)  # a bad key or value fails here, before any child
+    case = load_case(args.case, args.set)  # a bad key or value fails here, before any child
+    dim = int(case.case.dimension)
+    pairs = pair_list_bytes(case)  # the 2D neighbour list, counted at its exact size beside the measured figure
     print(f"ditchsim memory benchmark, {datetime.date.today()}, {_machine()}")
     if dim == 3:
         print(f"3D case {args.case}: {' '.join(args.set)}")
@@ -94,8 +98,9 @@ def main() -> None:
         arrays = f"{sim_arrays[-1]:.1f} bytes/particle (Simulation.nbytes / n, 3D, largest size)"
         name, figure = "PEAK_BYTES_PER_PARTICLE_3D", PEAK_BYTES_PER_PARTICLE_3D
     else:
-        arrays = f"{BYTES_PER_PARTICLE} bytes/particle (layout.BYTES_PER_PARTICLE)"
-        name, figure = "PEAK_BYTES_PER_PARTICLE", PEAK_BYTES_PER_PARTICLE
+        arrays = (f"{sim_arrays[-1]:.1f} bytes/particle (Simulation.nbytes / n, largest size: "
+                  f"layout.BYTES_PER_PARTICLE = {BYTES_PER_PARTICLE} and the neighbour list's {pairs})")
+        name, figure = f"PEAK_BYTES_PER_PARTICLE + the list's {pairs}", PEAK_BYTES_PER_PARTICLE + pairs
     print(f"\nthe solver's arrays: {arrays}; the peak of a run: {per:.1f} bytes/particle + {base / MB:.1f} MB")
     ok = figure >= worst
     print(f"memory check: {name} = {figure} "

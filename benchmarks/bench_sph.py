@@ -4,8 +4,9 @@ Particle-updates per second = (all particles, fluid + dummies) x steps / solver 
 Part 1 scales a dam-break tank to N ~ 1e4, 1e5 (and 4e5 with --large). Part 2 runs the peer dam break
 (DualSPHysics' CaseDambreakVal2D, examples/main/01_DamBreak of its repository; Dominguez et al. 2022,
 Comput. Part. Mech. 9, 867-895: a 1 m x 2 m column in a 4 m x 3 m tank, dx = 0.01 m, 0.1 s, h = sqrt(2) dx,
-Wendland C2, alpha 0.02, delta 0.1, c0 = 88.4 m/s, CFL 0.2) with ditchsim, then, back to back in the same
-invocation on the same machine, with the peers that are installed here:
+Wendland C2, alpha 0.02, delta 0.1, c0 = 88.4 m/s, CFL 0.2) with ditchsim, with and without its 2D neighbour
+list (numerics.neighbour_list), then, back to back in the same invocation on the same machine, with the peers
+that are installed here:
 
 * DualSPHysics, when DSPH_BIN (its CPU executable) and DSPH_CASE (the GenCase output of CaseDambreakVal2D,
   path and name without extension) are set: ``DSPH_BIN -name DSPH_CASE -dirout OUT -ompthreads:N -tmax:0.1
@@ -78,13 +79,15 @@ def scaling(sizes: list[float]) -> None:
               f"{tot / secs[0]:14.3e} | {tot / secs[2]:.3e}")
 
 
-def peer_case(dx: float = PEER_DX, tmax: float = PEER_TMAX) -> dict:
-    """ditchsim on the peer dam break; returns its row of the side-by-side table."""
+def peer_case(dx: float = PEER_DX, tmax: float = PEER_TMAX, listed: bool = True) -> dict:
+    """ditchsim on the peer dam break; returns its row of the side-by-side table. ``listed`` False: without the
+    2D neighbour list (numerics.neighbour_list = false, every pass walks the cells; the same numbers)."""
     from ditchsim.cases import load_case
     from ditchsim.sph.simulation import Simulation
 
     t0 = time.perf_counter()
-    case = load_case("dambreak", [f"numerics.dx={dx:g}", f"run.until_time={tmax:g}", *PEER_SCHEME])
+    case = load_case("dambreak", [f"numerics.dx={dx:g}", f"run.until_time={tmax:g}", *PEER_SCHEME,
+                                  f"numerics.neighbour_list={str(listed).lower()}"])
     sim = Simulation.from_case(case)
     build = time.perf_counter() - t0
     info = sim.info
@@ -95,8 +98,8 @@ def peer_case(dx: float = PEER_DX, tmax: float = PEER_TMAX) -> dict:
     print(f"  ditchsim: {tmax:g} s simulated in {n} steps, {sec:.2f} s solver time ({build:.2f} s to build): "
           f"{rate:.3e} particle-updates/s ({info['n_fluid'] * n / sec:.3e} counting fluid particles only; we "
           f"carry {info['n_layers']} wall layers); threading layer {_threads.layer_in_use()}")
-    return {"code": "ditchsim", "particles": int(info["n_total"]), "steps": n, "wall": build + sec,
-            "runtime": sec, "rate": rate}
+    return {"code": "ditchsim" if listed else "ditchsim, neighbour_list = false", "particles": int(info["n_total"]),
+            "steps": n, "wall": build + sec, "runtime": sec, "rate": rate}
 
 
 def _peer_env(extra: dict[str, str] | None = None) -> dict[str, str]:
@@ -175,7 +178,7 @@ def side_by_side(threads: int, quick: bool) -> None:
         peer_case(dx=0.02, tmax=0.01)
         print("--quick: no peer was run (the peer comparison needs the full dx = 0.01 m, 0.1 s case)")
         return
-    rows = [peer_case()]
+    rows = [peer_case(), peer_case(listed=False)]
     exe, case = os.environ.get("DSPH_BIN"), os.environ.get("DSPH_CASE")
     if exe and case:
         row = dualsphysics_side_by_side(exe, case, threads)
@@ -190,8 +193,8 @@ def side_by_side(threads: int, quick: bool) -> None:
         rows += pysph_side_by_side(pysph)
     else:
         print("PySPH: not run (set PYSPH=/path/to/pysph or put it on PATH)")
-    if len(rows) == 1:
-        print("no peer was run: the figures above are ditchsim's alone, nothing to compare with")
+    if len(rows) == 2:
+        print("no peer was run: the figures above are ditchsim's alone (with and without its neighbour list)")
         return
     ours = rows[0]["rate"]
     print(f"\nside by side, this invocation, this machine ({threads} threads), {_load()}:")

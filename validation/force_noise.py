@@ -118,6 +118,7 @@ def simulate(spec: Spec) -> dict[str, np.ndarray | float]:
         sim.y[f] += rng.uniform(-d, d, int(f.sum()))
         sim.y[f] = np.minimum(sim.y[f], 0.0)  # nothing above the calm surface
         sim._sort()  # the cell list and the derived fields of the new positions, as the constructor does
+        sim._build_pairs()
         sim._momentum()
         sim.dt_next = sim._stable_dt()
     target = float(case.run.until_depth)

@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import pytest
 
+from ditchsim.cases import load_case
 from ditchsim.errors import InputError
 from ditchsim.sph.footprint import measure_peak
-from ditchsim.sph.layout import BYTES_PER_PARTICLE, PEAK_BASE_BYTES, PEAK_BYTES_PER_PARTICLE
+from ditchsim.sph.layout import BYTES_PER_PARTICLE, PEAK_BASE_BYTES, PEAK_BYTES_PER_PARTICLE, pair_list_bytes
 from ditchsim.sph.run import available_memory_bytes, check_memory
 from ditchsim.sph.simulation import Simulation
 
@@ -23,7 +24,9 @@ _SMALL = ["water.depth=0.3", "run.until_depth=0.06", "numerics.c0_factor=10.0"]
 
 def _check_covers_growth(case: str, sets: list[str], dxs: tuple[float, float], sizes, figure: int, how: str):
     """Peak RSS of ``ditchsim run`` at two spacings in fresh interpreters: its growth per particle must be a
-    real measurement (above the arrays alone) and not above the check's ``figure``."""
+    real measurement (above the arrays alone) and not above the check's ``figure`` plus the 2D neighbour list's
+    exact size (layout.pair_list_bytes)."""
+    figure += pair_list_bytes(load_case(case, sets))
     a, b = (measure_peak("run", case, [f"numerics.dx={dx}", *sets], steps=3, timeout=180) for dx in dxs)
     assert sizes[0][0] < a.n < sizes[0][1] and sizes[1][0] < b.n < sizes[1][1]
     growth = (b.peak_rss - a.peak_rss) / (b.n - a.n)
@@ -58,12 +61,13 @@ def test_info_reports_arrays_and_the_checks_figure_apart():
     assert info["array_bytes"] == sim.nbytes
     assert info["bytes_per_particle"] == pytest.approx(sim.nbytes / info["n_total"])
     assert info["memory_estimate_bytes"] == pytest.approx(Simulation.estimate_memory(case), rel=0.05)
-    assert info["memory_estimate_bytes"] >= PEAK_BASE_BYTES + PEAK_BYTES_PER_PARTICLE * info["n_total"]
+    per = PEAK_BYTES_PER_PARTICLE + pair_list_bytes(case)
+    assert info["memory_estimate_bytes"] >= PEAK_BASE_BYTES + per * info["n_total"]
+    # the 2D list (neighbour_list, the default) is counted in the arrays, at its exact size
+    assert sim.pairs is not None and sim.pairs.nbytes <= pair_list_bytes(case) * info["n_total"]
 
 
 def test_refusal_names_the_estimate_and_the_machines_memory():
-    from ditchsim.cases import load_case
-
     case = load_case("dambreak", ["numerics.dx=0.0001"])  # 2e8 particles: ~55 GiB
     est = Simulation.estimate_memory(case)
     avail = min(available_memory_bytes() or 2**35, 2**35)  # this machine's, at most 32 GiB

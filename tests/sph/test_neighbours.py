@@ -49,3 +49,65 @@ def test_sort_is_stable_and_deterministic(dim):
     for c in np.unique(cl.cell_sorted):
         idx = a[cl.cell_sorted == c]
         assert np.all(np.diff(idx) > 0)  # original order kept inside a cell
+
+
+def _pair_list(pts, kind, h, cap=None):
+    from ditchsim.sph.neighbours import PairList
+
+    grid = CellGrid.covering(0.0, 0.0, 1.0, 1.0, h)  # cells of side h, as the solver's
+    cl = CellList(grid, len(pts))
+    order = cl.build(np.ascontiguousarray(pts.T))
+    pos = np.ascontiguousarray(pts[order].T)
+    kind = np.ascontiguousarray(kind[order])
+    q = PairList(len(pts), 1.5)
+    if cap is not None:
+        q.grow(cap / q.PAIR_MARGIN)
+    q.build(pos, kind, cl, h, 0)
+    return pos, kind, q
+
+
+def _brute_pairs(pos, kind, i, h):
+    d2 = np.sum((pos - pos[:, i:i + 1]) ** 2, axis=0)
+    near = (d2 < 4.0 * h * h) & (np.arange(pos.shape[1]) != i)
+    if kind[i] != 0:
+        near &= kind == 0  # a dummy's passes read only its fluid neighbours
+    return near, np.sqrt(d2)
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(min_value=2, max_value=400), st.integers(min_value=0, max_value=2 ** 31 - 1))
+def test_pair_list_holds_every_neighbour_within_2h_with_its_kernel_gradient(n, seed):
+    """The 2D neighbour list against brute force: the same neighbours (fluid, wall and body for a fluid
+    particle, fluid only for a dummy, none for excluded spray), each with F = (1/r) dW/dr of its distance."""
+    from ditchsim.sph.kernels import kernel_gradient_factors
+
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(-0.2, 1.2, size=(n, 2))
+    kind = rng.choice(np.array([0, 0, 0, 1, 2, 3], dtype=np.int8), size=n)
+    h = 0.06
+    f_scale = abs(kernel_gradient_factors(np.zeros(1), h)[0])
+    pos, kind, q = _pair_list(pts, kind, h)
+    for i in range(n):
+        near, r = _brute_pairs(pos, kind, i, h)
+        if kind[i] >= 3:
+            near[:] = False
+        assert q.count[i] == near.sum() <= q.cap
+        listed = q.nbr[i, :q.count[i]]
+        assert set(listed.tolist()) == set(np.flatnonzero(near).tolist())
+        # round-off of q = r/h, relative to F's scale (F -> 0 at the support's edge, where rtol alone fails)
+        np.testing.assert_allclose(q.nbf[i, :q.count[i]], kernel_gradient_factors(r[listed], h), rtol=1e-12,
+                                   atol=1e-12 * f_scale)
+
+
+def test_pair_list_grows_for_a_particle_with_more_neighbours_than_its_rows():
+    """Water squeezed to a third of its spacing has ~9 times the lattice's neighbours: the rows grow and the
+    list is complete."""
+    h = 0.03
+    g = np.arange(0.3, 0.5, 0.02 / 3.0)
+    pts = np.array([(a, b) for a in g for b in g])
+    kind = np.zeros(len(pts), dtype=np.int8)
+    pos, kind, q = _pair_list(pts, kind, h, cap=8)
+    assert q.cap >= q.count.max() > 8
+    for i in range(0, len(pts), 37):
+        near, _ = _brute_pairs(pos, kind, i, h)
+        assert set(q.nbr[i, :q.count[i]].tolist()) == set(np.flatnonzero(near).tolist())

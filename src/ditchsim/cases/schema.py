@@ -303,6 +303,10 @@ class NumericsSection(_Section):
     density_diffusion: float = _field(0.1, "delta-SPH density diffusion coefficient delta", "",
                                       ge=0.0, le=1.0)
     shifting: bool = _field(False, "Particle shifting (regularises the particle distribution)")
+    neighbour_list: bool = _field(
+        True, "2D: search the neighbours once per step and keep them, with their kernel gradients, for the wall "
+        "pressure and momentum passes (faster; about 12 bytes per neighbour, some 300-450 per particle, more "
+        "memory); false: every pass walks the cells, as 3D always does. The results are the same bit for bit")
     pressure_floor: Literal["none"] | float = _field(
         "none", "Lower bound on the pressure (e.g. 0 or a small negative value); 'none' keeps tension", "Pa")
     c0_factor: float = _field(10.0, "Automatic c0 is at least c0_factor x the largest expected speed", "",

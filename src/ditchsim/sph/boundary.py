@@ -77,23 +77,73 @@ def wall_pressure(dim: int):
                             dx, dy, dz, r2 = pair_offset(xi, yi, zi, x, y, z, j, zs, zsh, three)
                             if r2 >= support2:
                                 continue
-                            w = w_of_q(r2 ** 0.5 * inv_h, wc, kid)
-                            sw += w
-                            spw += p[j] * w
-                            rw = rho[j] * w
-                            srx += rw * dx
-                            sry += rw * dy
-                            if three:
-                                srz += rw * dz
-            pw = 0.0
-            if sw > 0.0:
-                num = spw + gx * srx + gy * sry
-                if three:
-                    num += gz * srz
-                pw = num / sw
-            if use_floor and pw < p_floor:
-                pw = p_floor
-            p[i] = pw
-            rho[i] = density(pw, rho0, b)
+                            sw, spw, srx, sry, srz = wall_pair(sw, spw, srx, sry, srz, j, dx, dy, dz, r2, p, rho,
+                                                               inv_h, wc, kid, three)
+            wall_state(i, sw, spw, srx, sry, srz, gx, gy, gz, p, rho, rho0, b, p_floor, use_floor, three)
 
     return extrapolate_wall_pressure
+
+
+@njit(cache=True, inline="always")
+def wall_pair(sw, spw, srx, sry, srz, j, dx, dy, dz, r2, p, rho, inv_h, wc, kid, three):
+    """A fluid neighbour j's share of the sums of Adami et al.'s Eq. 27 (module docstring): sum W, sum p W and
+    sum rho r W. The one statement of these terms, inlined into the cell walk and the pair list's loop."""
+    w = w_of_q(r2 ** 0.5 * inv_h, wc, kid)
+    sw += w
+    spw += p[j] * w
+    rw = rho[j] * w
+    srx += rw * dx
+    sry += rw * dy
+    if three:
+        srz += rw * dz
+    return sw, spw, srx, sry, srz
+
+
+@njit(cache=True, inline="always")
+def wall_state(i, sw, spw, srx, sry, srz, gx, gy, gz, p, rho, rho0, b, p_floor, use_floor, three):
+    """p and rho of the dummy particle i from its sums (Eq. 27, then the inverse EOS)."""
+    pw = 0.0
+    if sw > 0.0:
+        num = spw + gx * srx + gy * sry
+        if three:
+            num += gz * srz
+        pw = num / sw
+    if use_floor and pw < p_floor:
+        pw = p_floor
+    p[i] = pw
+    rho[i] = density(pw, rho0, b)
+
+
+@njit(cache=True, fastmath=False, parallel=True, error_model="numpy")
+def extrapolate_wall_pressure_listed(pos, rho, p, kind, pid, nbr, count, h, kid, rho0, b, g, b0, body_acc, p_floor,
+                                     use_floor):
+    """2D :func:`wall_pressure` over the neighbour list (:class:`ditchsim.sph.neighbours.PairList`: a dummy's
+    list holds its fluid neighbours, in the cell walk's order), bit for bit the same numbers."""
+    inv_h = 1.0 / h
+    wc = w_const_dim(h, kid, 2)
+    x = pos[0]
+    y = pos[1]
+    for i in prange(x.shape[0]):
+        ki = kind[i]
+        if ki == 0 or ki >= 3:  # fluid, excluded spray
+            continue
+        gx = 0.0
+        gy = -g
+        if ki == 2:
+            jb = pid[i] - b0
+            gx -= body_acc[0, jb]
+            gy -= body_acc[1, jb]
+        xi = x[i]
+        yi = y[i]
+        sw = 0.0
+        spw = 0.0
+        srx = 0.0
+        sry = 0.0
+        srz = 0.0
+        for k in range(count[i]):
+            j = nbr[i, k]
+            dx = xi - x[j]
+            dy = yi - y[j]
+            sw, spw, srx, sry, srz = wall_pair(sw, spw, srx, sry, srz, j, dx, dy, 0.0, dx * dx + dy * dy, p, rho,
+                                               inv_h, wc, kid, False)
+        wall_state(i, sw, spw, srx, sry, srz, gx, gy, 0.0, p, rho, rho0, b, p_floor, use_floor, False)

@@ -31,6 +31,10 @@ identical.
 Positions, velocities and accelerations are structure-of-arrays rows ``pos[k]`` (k = x, y[, z]). The
 dimension is a compile-time constant of each compiled pass (a closure variable, so the 3D terms do not exist
 in the 2D code): the 2D passes do exactly the arithmetic they did before 3D existed.
+
+Each pair's terms are written once (:func:`continuity_pair`, :func:`momentum_pair`) and inlined into two
+drivers: the cell walk of :func:`rates` (2D and 3D), and in 2D :func:`listed_rates`, whose continuity pass
+records the neighbours it walks (:class:`ditchsim.sph.neighbours.PairList`) for the momentum pass to read.
 """
 
 from __future__ import annotations
@@ -40,7 +44,49 @@ from functools import cache
 from numba import njit, prange
 
 from ditchsim.sph.kernels import f_of_q, w_const_dim
-from ditchsim.sph.neighbours import cell_coords, image_planes, pair_offset, row_span
+from ditchsim.sph.neighbours import cell_coords, image_planes, largest, pair_offset, record_pair, row_span
+
+
+@njit(cache=True, inline="always")
+def continuity_pair(sd, sdiff, j, f, dx, dy, dz, zs, vxi, vyi, vzi, rhoi, yi, vx, vy, vz, rho, y, kind, hyd, three):
+    """The pair (i, j)'s terms of the continuity sum (module docstring), added to (sd, sdiff): the divergence
+    sum_j v_ij . r_ij F_ij and, between fluid particles, the density diffusion's sum. ``zs`` is the sign of
+    vz of j's mirror image (:func:`ditchsim.sph.neighbours.image_planes`); ``three`` a compile-time constant.
+    The one statement of these terms, inlined into the cell walk (2D, 3D) and the pair list's loop (2D)."""
+    vr = (vxi - vx[j]) * dx + (vyi - vy[j]) * dy
+    if three:
+        vr += (vzi - zs * vz[j]) * dz
+    sd += vr * f
+    if kind[j] == 0:
+        rhoj = rho[j]
+        sdiff -= (rhoj - rhoi - hyd * (yi - y[j])) * f / rhoj
+    return sd, sdiff
+
+
+@njit(cache=True, inline="always")
+def momentum_pair(sx, sy, sz, mumax, j, f, dx, dy, dz, r2, zs, ki, vxi, vyi, vzi, rhoi, pri, vx, vy, vz, rho, p,
+                  kind, h, eta2, c0, alpha, alpha_wall, three):
+    """The pair (i, j)'s pressure and artificial-viscosity terms of the momentum sum (module docstring), added to
+    (sx, sy, sz) without the factor m, and max |mu_ij| so far; arguments as :func:`continuity_pair`."""
+    rhoj = rho[j]
+    vr = (vxi - vx[j]) * dx + (vyi - vy[j]) * dy
+    if three:
+        vr += (vzi - zs * vz[j]) * dz
+    mu = h * vr / (r2 + eta2)
+    pij = (pri + p[j]) / (rhoi * rhoj)
+    if vr < 0.0:
+        kj = kind[j]
+        a = alpha_wall if (ki == 2 or kj == 1 or kj == 2) else alpha
+        pij -= a * c0 * mu / (0.5 * (rhoi + rhoj))
+        mu = -mu
+    if mu > mumax:
+        mumax = mu
+    fac = pij * f
+    sx -= fac * dx
+    sy -= fac * dy
+    if three:
+        sz -= fac * dz
+    return sx, sy, sz, mumax
 
 
 @cache
@@ -90,13 +136,8 @@ def rates(dim: int):
                             if r2 >= support2 or (j == i and kimg == 0):
                                 continue
                             f = f_of_q(r2 ** 0.5 * inv_h, wc, inv_h2, kid)
-                            vr = (vxi - vx[j]) * dx + (vyi - vy[j]) * dy
-                            if three:
-                                vr += (vzi - zs * vz[j]) * dz
-                            sd += vr * f
-                            if kind[j] == 0:
-                                rhoj = rho[j]
-                                sdiff -= (rhoj - rhoi - hyd * (yi - y[j])) * f / rhoj
+                            sd, sdiff = continuity_pair(sd, sdiff, j, f, dx, dy, dz, zs, vxi, vyi, vzi, rhoi, yi,
+                                                        vx, vy, vz, rho, y, kind, hyd, three)
             drho[i] = mass * (sd + diff * sdiff)
 
     @njit(cache=True, fastmath=False, parallel=True, error_model="numpy")
@@ -147,28 +188,111 @@ def rates(dim: int):
                             if r2 >= support2 or (j == i and kimg == 0):
                                 continue
                             f = f_of_q(r2 ** 0.5 * inv_h, wc, inv_h2, kid)
-                            rhoj = rho[j]
-                            vr = (vxi - vx[j]) * dx + (vyi - vy[j]) * dy
-                            if three:
-                                vr += (vzi - zs * vz[j]) * dz
-                            mu = h * vr / (r2 + eta2)
-                            pij = (pri + p[j]) / (rhoi * rhoj)
-                            if vr < 0.0:
-                                kj = kind[j]
-                                a = alpha_wall if (ki == 2 or kj == 1 or kj == 2) else alpha
-                                pij -= a * c0 * mu / (0.5 * (rhoi + rhoj))
-                                mu = -mu
-                            if mu > mumax:
-                                mumax = mu
-                            fac = pij * f
-                            sx -= fac * dx
-                            sy -= fac * dy
-                            if three:
-                                sz -= fac * dz
+                            sx, sy, sz, mumax = momentum_pair(sx, sy, sz, mumax, j, f, dx, dy, dz, r2, zs, ki, vxi,
+                                                              vyi, vzi, rhoi, pri, vx, vy, vz, rho, p, kind, h,
+                                                              eta2, c0, alpha, alpha_wall, three)
             acc[0, i] = mass * sx
             acc[1, i] = mass * sy - (g if ki == 0 else 0.0)
             if three:
                 acc[dim - 1, i] = mass * sz
+            mu_max[i] = mumax
+
+    return continuity_rate, momentum_rate
+
+
+@cache
+def listed_rates():
+    """2D (continuity_rate, momentum_rate) with the neighbour list (:class:`ditchsim.sph.neighbours.PairList`).
+    The continuity pass walks the cells as :func:`rates` does and records every particle's neighbours on the
+    way (with their F, which it computes anyway; a dummy's fluid neighbours); the momentum pass then reads them.
+    The same sums as :func:`rates` (2), term by term in the same order: the same numbers bit for bit."""
+    three = False
+
+    @njit(cache=True, fastmath=False, parallel=True, error_model="numpy")
+    def continuity_rate(pos, vel, rho, kind, cell, cell_start, ncx, ncy, h, kid, mass, c0, delta, rho0, g, drho,
+                        cap, nbr, nbf, count):
+        """Fill drho [kg/m^3/s] of the fluid particles (0 elsewhere) and the neighbour list (rows of ``cap``,
+        ``count`` the true numbers, as :func:`ditchsim.sph.neighbours.build_pairs`); return the largest count
+        (above ``cap`` the list is incomplete and must be built again, larger; drho is right either way)."""
+        support2 = 4.0 * h * h
+        inv_h = 1.0 / h
+        inv_h2 = inv_h * inv_h
+        wc = w_const_dim(h, kid, 2)
+        diff = 2.0 * delta * h * c0
+        hyd = rho0 * g / (c0 * c0)
+        x = pos[0]
+        y = pos[1]
+        vx = vel[0]
+        vy = vel[1]
+        n = x.shape[0]
+        for i in prange(n):
+            ki = kind[i]
+            m = 0
+            if ki >= 3:  # excluded spray
+                drho[i] = 0.0
+                count[i] = 0
+                continue
+            xi = x[i]
+            yi = y[i]
+            vxi = vx[i]
+            vyi = vy[i]
+            rhoi = rho[i]
+            sd = 0.0
+            sdiff = 0.0
+            cx, cy, cz = cell_coords(cell[i], ncx, ncy)
+            for row in range(max(cy - 2, 0), min(cy + 3, ncy)):
+                j0, j1 = row_span(cell_start, ncx, row, cx)
+                for j in range(j0, j1):
+                    if ki != 0 and kind[j] != 0:  # a dummy records its fluid neighbours only
+                        continue
+                    dx = xi - x[j]
+                    dy = yi - y[j]
+                    r2 = dx * dx + dy * dy
+                    if r2 >= support2 or j == i:
+                        continue
+                    f = record_pair(nbr, nbf, i, m, cap, j, r2, inv_h, wc, inv_h2, kid)
+                    m += 1
+                    if ki == 0:
+                        sd, sdiff = continuity_pair(sd, sdiff, j, f, dx, dy, 0.0, 1.0, vxi, vyi, 0.0, rhoi, yi, vx,
+                                                    vy, vy, rho, y, kind, hyd, three)
+            count[i] = m
+            drho[i] = mass * (sd + diff * sdiff) if ki == 0 else 0.0
+        return largest(count)
+
+    @njit(cache=True, fastmath=False, parallel=True, error_model="numpy")
+    def momentum_rate(pos, vel, rho, p, kind, nbr, nbf, count, h, mass, c0, alpha, alpha_wall, g, acc, mu_max):
+        """Fill acc [m/s^2] of fluid and body particles and mu_max = max_j |mu_ij| [m/s] (time step)."""
+        eta2 = 0.01 * h * h
+        x = pos[0]
+        y = pos[1]
+        vx = vel[0]
+        vy = vel[1]
+        for i in prange(x.shape[0]):
+            ki = kind[i]
+            if ki == 1 or ki >= 3:  # tank wall, excluded spray
+                acc[0, i] = 0.0
+                acc[1, i] = 0.0
+                mu_max[i] = 0.0
+                continue
+            xi = x[i]
+            yi = y[i]
+            vxi = vx[i]
+            vyi = vy[i]
+            rhoi = rho[i]
+            pri = p[i]
+            sx = 0.0
+            sy = 0.0
+            sz = 0.0
+            mumax = 0.0
+            for k in range(count[i]):  # a body particle's list holds its fluid neighbours only
+                j = nbr[i, k]
+                dx = xi - x[j]
+                dy = yi - y[j]
+                sx, sy, sz, mumax = momentum_pair(sx, sy, sz, mumax, j, nbf[i, k], dx, dy, 0.0, dx * dx + dy * dy,
+                                                  1.0, ki, vxi, vyi, 0.0, rhoi, pri, vx, vy, vy, rho, p, kind, h,
+                                                  eta2, c0, alpha, alpha_wall, three)
+            acc[0, i] = mass * sx
+            acc[1, i] = mass * sy - (g if ki == 0 else 0.0)
             mu_max[i] = mumax
 
     return continuity_rate, momentum_rate

@@ -23,7 +23,8 @@ from ditchsim.coupling.strip import Strip, flaperon_outline, strip_outline
 from ditchsim.errors import InputError
 
 # The solver's own arrays (Simulation.nbytes): float64 x, y, vx, vy, rho (x2 for the sort's double buffer),
-# p, ax, ay, drho, mu_max; int8 kind x2, int32 id x2, int32 cell x2 and order. Not what a run needs: see below.
+# p, ax, ay, drho, mu_max; int8 kind x2, int32 id x2, int32 cell x2 and order; and the 2D neighbour list
+# (pair_list_bytes, not counted here). Not what a run needs: see below.
 BYTES_PER_PARTICLE = 8 * (5 * 2 + 5) + 1 * 2 + 4 * 2 + 4 * 3
 # What the memory check counts (Simulation.estimate_memory): the peak resident memory of a run, measured.
 # A run's peak is its arrays plus a VTU snapshot: the fields in particle-id order (single precision, 36
@@ -38,6 +39,9 @@ BYTES_PER_PARTICLE = 8 * (5 * 2 + 5) + 1 * 2 + 4 * 2 + 4 * 3
 # 331-344, were before the snapshots went to single precision and the checkpoints to views). The check's
 # figures round these up (270 is ~5 % over the largest growth, 255.9; the base 280 MB over the measured 262.8
 # to 265.7 MB); tests/sph/test_memory.py keeps the per-particle ones above a new measurement.
+# The 2D neighbour list (numerics.neighbour_list, on by default) comes on top, at its exact size
+# (pair_list_bytes: 448 bytes/particle at h = 1.5 dx). With it the same benchmark measured 683.0 and 691.3
+# bytes/particle for wedge30 (2026-12-20), below the 270 + 448 = 718 the check counts.
 PEAK_BYTES_PER_PARTICLE = 270
 PEAK_BASE_BYTES = 280_000_000
 # 3D (case.dimension = 3: a third row of positions, velocities and accelerations and their sort buffers, 186-210
@@ -49,12 +53,25 @@ PEAK_BASE_BYTES = 280_000_000
 PEAK_BYTES_PER_PARTICLE_3D = 290
 
 
-def peak_memory_bytes(n: int, n_cells: int, shifting: bool = False, dim: int = 2) -> int:
+def peak_memory_bytes(n: int, n_cells: int, shifting: bool = False, dim: int = 2, pair_bytes: int = 0) -> int:
     """The memory check's figure [bytes] for n particles on a grid of n_cells cells: the measured peak of a
     run (PEAK_BASE_BYTES + PEAK_BYTES_PER_PARTICLE(_3D) per particle), plus the shifting arrays (one row per
-    axis) and the cell starts (int64), which grow with the domain rather than the water."""
-    per = (PEAK_BYTES_PER_PARTICLE_3D if dim == 3 else PEAK_BYTES_PER_PARTICLE) + (8 * dim if shifting else 0)
+    axis), the 2D neighbour list's ``pair_bytes`` per particle (:func:`pair_list_bytes`) and the cell starts
+    (int64), which grow with the domain rather than the water."""
+    per = ((PEAK_BYTES_PER_PARTICLE_3D if dim == 3 else PEAK_BYTES_PER_PARTICLE) + (8 * dim if shifting else 0)
+           + pair_bytes)
     return int(PEAK_BASE_BYTES + n * per + 8 * (n_cells + 1))
+
+
+def pair_list_bytes(case) -> int:
+    """Bytes per particle of the 2D neighbour list at its initial rows (``numerics.neighbour_list``; 0 in 3D or
+    without it): :meth:`ditchsim.sph.neighbours.PairList.bytes_per_particle`, exact, so not part of the measured
+    figure above."""
+    from ditchsim.sph.neighbours import PairList
+
+    if int(case.case.dimension) == 3 or not case.numerics.neighbour_list:
+        return 0
+    return PairList.bytes_per_particle(PairList.initial_capacity(float(case.numerics.h_over_dx)))
 
 
 # Particle ids, cell indices and sort orders are int32: no case may need more particles, more neighbour cells

@@ -10,6 +10,13 @@ fewer candidates than 3 x 3 (x 3) cells of side 2h). Particles outside the box a
 cells: clamping never increases the cell distance of a pair, so every pair closer than 2h is still within
 reach and the search stays exact (only slower). Positions are structure-of-arrays rows, ``pos[k]`` the k-th
 coordinate of every particle (x, y and, in 3D, z).
+
+In 2D the cells are walked once per step (:class:`PairList`): the continuity pass records every particle's
+neighbours within 2h, in the order the walk meets them, with the kernel gradient factor F of each pair, and the
+wall pressure and momentum passes read the list instead of walking the cells again (all three see the same
+positions, r^{n+1}: module :mod:`ditchsim.sph.integrator`). The sums run over the same neighbours in the same
+order with the same F, so the result is bit for bit that of the walk. In 3D a particle has about 4 times the
+neighbours, and the list would take 1.1-1.4 kB per particle: the 3D passes walk the cells.
 """
 
 from __future__ import annotations
@@ -18,6 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit, prange
+
+from ditchsim.sph.kernels import f_of_q, w_const
 
 
 @dataclass(frozen=True)
@@ -222,3 +231,117 @@ class CellList:
     @property
     def nbytes(self) -> int:
         return self.cell.nbytes + self.cell_sorted.nbytes + self.order.nbytes + self.cell_start.nbytes
+
+
+@njit(cache=True, fastmath=False, parallel=True, error_model="numpy")
+def build_pairs(pos, kind, cell, cell_start, ncx, ncy, h, kid, cap, nbr, nbf, count):
+    """2D: the neighbours j != i within 2h of every particle i, in cell-walk order, into ``nbr[i, :count[i]]``,
+    and their F_ij = (1/r) dW/dr into ``nbf`` (:func:`ditchsim.sph.kernels.f_of_q`). A wall or body particle
+    (kind 1, 2) keeps its fluid neighbours only (the only ones its passes read); excluded spray (kind 3, 4) none.
+    ``count[i]`` is the true number even where it exceeds the capacity ``cap`` (then the row holds the first
+    ``cap``); returns the largest count, so that the caller can grow the rows and build again."""
+    support2 = 4.0 * h * h
+    inv_h = 1.0 / h
+    inv_h2 = inv_h * inv_h
+    wc = w_const(h, kid)
+    x = pos[0]
+    y = pos[1]
+    n = x.shape[0]
+    for i in prange(n):
+        ki = kind[i]
+        m = 0
+        if ki < 3:
+            xi = x[i]
+            yi = y[i]
+            cx, cy, cz = cell_coords(cell[i], ncx, ncy)
+            for row in range(max(cy - 2, 0), min(cy + 3, ncy)):
+                j0, j1 = row_span(cell_start, ncx, row, cx)
+                for j in range(j0, j1):
+                    if ki != 0 and kind[j] != 0:
+                        continue
+                    dx = xi - x[j]
+                    dy = yi - y[j]
+                    r2 = dx * dx + dy * dy
+                    if r2 >= support2 or j == i:
+                        continue
+                    record_pair(nbr, nbf, i, m, cap, j, r2, inv_h, wc, inv_h2, kid)
+                    m += 1
+        count[i] = m
+    return largest(count)
+
+
+@njit(cache=True, inline="always")
+def record_pair(nbr, nbf, i, m, cap, j, r2, inv_h, wc, inv_h2, kid):
+    """Put neighbour j (at r^2 = ``r2``) into slot m of particle i's row, if the row has one; return its F_ij."""
+    f = f_of_q(r2 ** 0.5 * inv_h, wc, inv_h2, kid)
+    if m < cap:
+        nbr[i, m] = j
+        nbf[i, m] = f
+    return f
+
+
+@njit(cache=True)
+def largest(count):
+    """The largest entry of ``count`` (0 for none): serial, exact."""
+    biggest = 0
+    for i in range(count.shape[0]):
+        if count[i] > biggest:
+            biggest = count[i]
+    return biggest
+
+
+def lattice_neighbours(h_over_dx: float) -> int:
+    """Neighbours within 2h of a particle of the square lattice of spacing dx (itself not counted)."""
+    reach = 2.0 * h_over_dx
+    k = int(np.ceil(reach))
+    i, j = np.meshgrid(np.arange(-k, k + 1), np.arange(-k, k + 1))
+    return int(np.count_nonzero(i * i + j * j < reach * reach)) - 1
+
+
+class PairList:
+    """The 2D neighbour list of N particles (module docstring): ``nbr`` (int32) and ``nbf`` (float64 F_ij)
+    rows of ``cap`` entries, ``count`` per particle (12 bytes per entry).
+
+    The rows start at :attr:`INITIAL` times the lattice's neighbours (24 at h = 1.5 dx): the most a fluid
+    particle had in the bundled cases, tracked every 10 steps over whole runs, was 1.29 (plate30, dx 0.01 m),
+    1.33 (wedge30, 0.005 m), 1.38 (elastic_gate, 0.002 m, to 0.2 s) and 1.45 times (dambreak, 0.02 m, to 1.2 s,
+    through the impact on the far wall). A particle with more makes the rows :attr:`PAIR_MARGIN` times its
+    count and the list is built again, so it is always complete."""
+
+    INITIAL = 1.5
+    PAIR_MARGIN = 1.25
+
+    def __init__(self, n: int, h_over_dx: float):
+        self.n = n
+        self.count = np.zeros(n, dtype=np.int32)
+        self._alloc(self.initial_capacity(h_over_dx))
+
+    @classmethod
+    def initial_capacity(cls, h_over_dx: float) -> int:
+        return int(np.ceil(cls.INITIAL * lattice_neighbours(h_over_dx))) + 1
+
+    def _alloc(self, cap: int) -> None:
+        self.cap = cap
+        self.nbr = np.zeros((self.n, cap), dtype=np.int32)
+        self.nbf = np.zeros((self.n, cap), dtype=np.float64)
+
+    def build(self, pos: np.ndarray, kind: np.ndarray, cells: CellList, h: float, kid: int) -> None:
+        """The list of the particles at ``pos`` (sorted by ``cells``, just built)."""
+        g = cells.grid
+        args = (pos, kind, cells.cell_sorted, cells.cell_start, g.ncx, g.ncy, h, kid)
+        biggest = build_pairs(*args, self.cap, self.nbr, self.nbf, self.count)
+        if biggest > self.cap:
+            self.grow(biggest)
+            build_pairs(*args, self.cap, self.nbr, self.nbf, self.count)
+
+    def grow(self, biggest: int) -> None:
+        """Rows for ``biggest`` neighbours with the margin (the contents are lost: build again)."""
+        self._alloc(int(np.ceil(self.PAIR_MARGIN * biggest)))
+
+    @staticmethod
+    def bytes_per_particle(cap: int) -> int:
+        return cap * (4 + 8) + 4
+
+    @property
+    def nbytes(self) -> int:
+        return self.nbr.nbytes + self.nbf.nbytes + self.count.nbytes

@@ -4,7 +4,9 @@ A step (:meth:`Simulation.step`) is the composition, in this order, of
 ``kick`` -> body motion + ``drift`` -> cell-list sort -> ``continuity_rate`` (+ delta-SPH) ->
 ``drift_density`` -> ``fluid_pressure`` (Tait EOS) -> ``extrapolate_wall_pressure`` (Adami et al. 2012) ->
 ``momentum_rate`` -> ``body_force`` -> ``kick`` -> free-body update -> ``stable_dt``
-(see :mod:`ditchsim.sph.integrator` for the scheme).
+(see :mod:`ditchsim.sph.integrator` for the scheme). In 2D the continuity pass also records each particle's
+neighbours, which the wall pressure and momentum passes read instead of walking the cells again
+(``numerics.neighbour_list``, :class:`ditchsim.sph.neighbours.PairList`; the same numbers bit for bit).
 Every kernel writes only its own particle's entries and every reduction is serial (or an exact max), so a
 run restored from :meth:`state_arrays` continues bit for bit.
 """
@@ -26,6 +28,7 @@ from ditchsim.sph.layout import (
     all_particles,
     count_cells,
     count_particles,
+    pair_list_bytes,
     peak_memory_bytes,
     plan_layout,
 )
@@ -196,6 +199,11 @@ class Simulation:
                         max(0, int((lz - reach - g.z0) // g.size)) if dim == 3 else 0)
         self._continuity_rate, self._momentum_rate = equations.rates(dim)
         self._wall_pressure = boundary.wall_pressure(dim)
+        # 2D: one neighbour search per step, read by the three passes (neighbours.PairList); 3D walks the cells
+        use_list = dim == 2 and case.numerics.neighbour_list
+        self.pairs = neighbours.PairList(n, float(case.numerics.h_over_dx)) if use_list else None
+        if self.pairs is not None:
+            self._continuity_listed, self._momentum_listed = equations.listed_rates()
         self.n_fluid, self.n_wall, self.n_body = nf, nw, nb
         self.t = 0.0
         self.step_count = 0
@@ -214,6 +222,7 @@ class Simulation:
             self._probe0 = np.column_stack([self._probe0, np.full(len(self._probe0), zp)])
         self._set_body_velocity()
         self._sort()
+        self._build_pairs()
         self._momentum()
         if self.body is not None:
             self.body.start(self.force)
@@ -227,7 +236,8 @@ class Simulation:
             "c0": scheme.c0, "c0_reason": c0_reason, "artificial_viscosity_effective": scheme.alpha,
             # the solver's own arrays, and the memory check's figure (the measured peak of a run, layout)
             "array_bytes": self.nbytes, "bytes_per_particle": self.nbytes / max(n, 1),
-            "memory_estimate_bytes": peak_memory_bytes(n, self.grid.n_cells, scheme.shifting, dim),
+            "memory_estimate_bytes": peak_memory_bytes(n, self.grid.n_cells, scheme.shifting, dim,
+                                                       pair_list_bytes(case)),
             "tank": (layout.tank_width, layout.tank_height) + ((layout.span,) if dim == 3 else ()),
             "dimension": dim,
             "n_layers": layout.n_layers, "mass_per_particle": scheme.mass,
@@ -259,7 +269,8 @@ class Simulation:
         about 1.3 to 1.9 x what :attr:`nbytes` counts: the solver's arrays alone), which the memory check compares
         with the machine's available memory."""
         lay = plan_layout(case)
-        return peak_memory_bytes(sum(count_particles(lay)), count_cells(lay), bool(case.numerics.shifting), lay.dim)
+        return peak_memory_bytes(sum(count_particles(lay)), count_cells(lay), bool(case.numerics.shifting), lay.dim,
+                                 pair_list_bytes(case))
 
     # the rows of the state, by name (views: in-place changes reach the state)
     x = property(lambda self: self.pos[0])
@@ -271,12 +282,14 @@ class Simulation:
 
     @property
     def nbytes(self) -> int:
-        """Bytes of the solver's own arrays (state, sort buffers, cell list): ~BYTES_PER_PARTICLE each."""
+        """Bytes of the solver's own arrays (state, sort buffers, cell list; ~BYTES_PER_PARTICLE each) and the 2D
+        neighbour list."""
         arrays = [self.pos, self.vel, self.rho, self.acc, self.drho, self.p, self.mu, self.kind, self.pid,
                   self._buf_kind, self._buf_pid, self._buf_pos, self._buf_vel, self._buf_rho]
         if hasattr(self, "_shift"):
             arrays.append(self._shift)
-        return sum(a.nbytes for a in arrays) + self.cells.nbytes
+        return (sum(a.nbytes for a in arrays) + self.cells.nbytes
+                + (self.pairs.nbytes if self.pairs is not None else 0))
 
     # ---------------------------------------------------------------- the step
     def _sort(self) -> None:
@@ -292,6 +305,11 @@ class Simulation:
         neighbours.gather_i4(self.pid, order, self._buf_pid)
         self.pid, self._buf_pid = self._buf_pid, self.pid
 
+    def _build_pairs(self) -> None:
+        """2D: the neighbour list of the sorted particles, on its own (a step's continuity pass records it)."""
+        if self.pairs is not None:
+            self.pairs.build(self.pos, self.kind, self.cells, self.scheme.h, self.scheme.kid)
+
     def _apply_shifting(self, dt: float) -> None:
         """Particle shifting (module :mod:`ditchsim.sph.shifting`), then re-sort the shifted particles."""
         s, g, c = self.scheme, self.grid, self.cells
@@ -304,6 +322,15 @@ class Simulation:
 
     def _continuity(self) -> None:
         s, g, c = self.scheme, self.grid, self.cells
+        if self.pairs is not None:
+            q = self.pairs
+            biggest = self._continuity_listed(self.pos, self.vel, self.rho, self.kind, c.cell_sorted, c.cell_start,
+                                              g.ncx, g.ncy, s.h, s.kid, s.mass, s.c0, s.delta, s.rho0, s.gravity,
+                                              self.drho, q.cap, q.nbr, q.nbf, q.count)
+            if biggest > q.cap:  # a particle with more neighbours than the rows hold: larger rows, built again
+                q.grow(biggest)
+                self._build_pairs()
+            return
         self._continuity_rate(self.pos, self.vel, self.rho, self.kind, c.cell_sorted, c.cell_start, g.ncx, g.ncy,
                               g.ncz, s.h, s.kid, s.mass, s.c0, s.delta, s.rho0, s.gravity, self.drho, *self._mirror)
 
@@ -314,6 +341,11 @@ class Simulation:
         pf = s.p_floor if use_floor else 0.0
         eos.fluid_pressure(self.rho, self.kind, self.p, s.rho0, s.b, pf, use_floor)
         b = self._kin
+        if self.pairs is not None:
+            q = self.pairs
+            boundary.extrapolate_wall_pressure_listed(self.pos, self.rho, self.p, self.kind, self.pid, q.nbr, q.count,
+                                                      s.h, s.kid, s.rho0, s.b, s.gravity, b.b0, b.pa, pf, use_floor)
+            return
         self._wall_pressure(self.pos, self.rho, self.p, self.kind, self.pid, c.cell_sorted, c.cell_start, g.ncx,
                             g.ncy, g.ncz, s.h, s.kid, s.rho0, s.b, s.gravity, b.b0, b.pa, pf, use_floor, *self._mirror)
 
@@ -321,9 +353,14 @@ class Simulation:
         """EOS, dummy pressures and the momentum pass; also the body force."""
         self._pressures()
         s, g, c = self.scheme, self.grid, self.cells
-        self._momentum_rate(self.pos, self.vel, self.rho, self.p, self.kind, c.cell_sorted, c.cell_start, g.ncx,
-                            g.ncy, g.ncz, s.h, s.kid, s.mass, s.c0, s.alpha, s.alpha_wall, s.gravity, self.acc,
-                            self.mu, *self._mirror)
+        if self.pairs is not None:
+            q = self.pairs
+            self._momentum_listed(self.pos, self.vel, self.rho, self.p, self.kind, q.nbr, q.nbf, q.count, s.h,
+                                  s.mass, s.c0, s.alpha, s.alpha_wall, s.gravity, self.acc, self.mu)
+        else:
+            self._momentum_rate(self.pos, self.vel, self.rho, self.p, self.kind, c.cell_sorted, c.cell_start,
+                                g.ncx, g.ncy, g.ncz, s.h, s.kid, s.mass, s.c0, s.alpha, s.alpha_wall, s.gravity,
+                                self.acc, self.mu, *self._mirror)
         forces.body_force(self.acc, self.kind, s.mass, self.force)
         b = self.body
         if b is not None and b.needs_particle_forces:
@@ -357,7 +394,7 @@ class Simulation:
         self._sort()
         if self.scheme.shifting:
             self._apply_shifting(dt)
-        self._continuity()
+        self._continuity()  # 2D: also records the neighbour list of the momentum pass
         integrator.drift_density(self.rho, self.drho, self.kind, dt, self._rho_min)
         lay = self.layout
         integrator.exclude_spray(self.rho, self.kind, self.pos, self.vel, DENSITY_BOUNDS[0] * self.scheme.rho0,
@@ -542,5 +579,6 @@ class Simulation:
         sim.force[:] = b[-d:]
         # rebuild the derived fields (cell list, pressures) of the restored order exactly as a step would
         sim.cells.build(sim.pos)
+        sim._build_pairs()
         sim._pressures()
         return sim
