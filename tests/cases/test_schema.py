@@ -232,6 +232,8 @@ def test_case_hash_ignores_run_section_only():
     assert case_hash(base) == case_hash(load_case("wedge30", ["run.until_depth=0.05", "run.snapshots=3"]))
     assert case_hash(base) != case_hash(load_case("wedge30", ["numerics.dx=0.005"]))
     assert case_hash(base) != case_hash(load_case("wedge30", ["motion.vy=5"]))
+    # the neighbour list changes the cost, not the numbers (bit for bit: tests/sph/test_listed_passes.py)
+    assert case_hash(base) == case_hash(load_case("wedge30", ["numerics.neighbour_list=false"]))
 
 
 def test_reference_lists_every_key_with_its_range():

@@ -80,3 +80,23 @@ def test_a_run_with_the_list_equals_one_without_bit_for_bit():
         states.append(sim.state_arrays())
     for k in states[0]:
         np.testing.assert_array_equal(states[0][k], states[1][k], err_msg=k)
+
+
+def test_rows_too_short_for_a_step_grow_and_the_step_stays_exact():
+    """A particle with more neighbours than the rows hold (rows cut to 6 here) makes the continuity pass's
+    list incomplete: the rows grow, the list is built again, and the step equals the cell walk's."""
+    sims = [Simulation.from_case(load_case("plate30", ["numerics.dx=0.01", f"numerics.neighbour_list={flag}"]))
+            for flag in ("true", "false")]
+    listed, walked = sims
+    for _ in range(5):
+        for sim in sims:
+            sim.step()
+    listed.pairs.grow(5)
+    short = listed.pairs.cap
+    for _ in range(5):
+        for sim in sims:
+            sim.step()
+    assert short < listed.pairs.cap and listed.pairs.count.max() <= listed.pairs.cap
+    a, b = listed.state_arrays(), walked.state_arrays()
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)

@@ -13,7 +13,14 @@ import pytest
 from ditchsim.cases import load_case
 from ditchsim.errors import InputError
 from ditchsim.sph.footprint import measure_peak
-from ditchsim.sph.layout import BYTES_PER_PARTICLE, PEAK_BASE_BYTES, PEAK_BYTES_PER_PARTICLE, pair_list_bytes
+from ditchsim.sph.layout import (
+    BYTES_PER_PARTICLE,
+    PEAK_BASE_BYTES,
+    PEAK_BYTES_PER_PARTICLE,
+    count_particles,
+    pair_list_bytes,
+    plan_layout,
+)
 from ditchsim.sph.run import available_memory_bytes, check_memory
 from ditchsim.sph.simulation import Simulation
 
@@ -79,3 +86,12 @@ def test_refusal_names_the_estimate_and_the_machines_memory():
     assert f"numerics.dx = 0.0001 m needs about {est / gib:.2f} GiB" in msg
     assert f"only {avail / gib:.2f} GiB is available" in msg
     assert "increase numerics.dx" in msg
+    assert f"or set numerics.neighbour_list = false (the 2D neighbour list takes {pair_list_bytes(case)} " in msg
+    assert "\n" not in msg
+    # without the list the estimate is smaller by the list's share, and the hint is gone
+    off = load_case("dambreak", ["numerics.dx=0.0001", "numerics.neighbour_list=false"])
+    n = sum(count_particles(plan_layout(off)))
+    assert est - Simulation.estimate_memory(off) == pair_list_bytes(case) * n
+    with pytest.raises(InputError) as err:
+        check_memory(off, Simulation.estimate_memory(off), avail)
+    assert "neighbour_list" not in str(err.value)

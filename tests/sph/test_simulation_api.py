@@ -17,7 +17,15 @@ def test_info_and_memory_estimate(wedge_case):
                 "memory_estimate_bytes", "tank"):
         assert key in info
     assert info["n_total"] == info["n_fluid"] + info["n_wall"] + info["n_body"] == len(sim.x)
-    assert info["bytes_per_particle"] < 300
+    # the arrays: the state and its sort buffers (layout.BYTES_PER_PARTICLE), the 2D neighbour list at its
+    # initial rows (layout.pair_list_bytes) and the cell starts, which grow with the domain
+    from ditchsim.sph.layout import BYTES_PER_PARTICLE, pair_list_bytes
+
+    n = info["n_total"]
+    cells = 8 * (sim.grid.n_cells + 1) / n
+    assert info["bytes_per_particle"] == pytest.approx(BYTES_PER_PARTICLE + pair_list_bytes(wedge_case) + cells,
+                                                       rel=1e-9)
+    assert info["memory_estimate_bytes"] > sim.nbytes
     assert est == pytest.approx(info["memory_estimate_bytes"], rel=0.2)
     assert info["h"] == pytest.approx(1.5 * info["dx"])
     assert "m/s" in info["c0_reason"]

@@ -295,13 +295,16 @@ def dump_case(case: Case) -> str:
 
 
 def case_hash(case: Case) -> str:
-    """SHA-256 of everything that defines the physics (all but [run] and the description).
+    """SHA-256 of everything that defines the physics (all but [run], the description and
+    ``numerics.neighbour_list``, which changes the cost and not the numbers: tests/sph/test_listed_passes.py).
 
     A checkpoint stores it; a resume with a different physical case is refused, while the stop criterion
-    and the outputs may change between the run and its resume.
+    and the outputs may change between the run and its resume. A run made before a key that does not change
+    the numbers existed keeps its hash.
     """
     data = case.model_dump(mode="python", exclude_none=True)
     data.pop("run", None)
     data["case"].pop("description", None)
     data["case"].pop("name", None)
+    data["numerics"].pop("neighbour_list", None)
     return hashlib.sha256(tomli_w.dumps(data).encode()).hexdigest()

@@ -306,7 +306,9 @@ class PairList:
     particle had in the bundled cases, tracked every 10 steps over whole runs, was 1.29 (plate30, dx 0.01 m),
     1.33 (wedge30, 0.005 m), 1.38 (elastic_gate, 0.002 m, to 0.2 s) and 1.45 times (dambreak, 0.02 m, to 1.2 s,
     through the impact on the far wall). A particle with more makes the rows :attr:`PAIR_MARGIN` times its
-    count and the list is built again, so it is always complete."""
+    count and the list is built again, so it is always complete. The rows are per particle, the layout a CPU
+    thread reads best; a GPU backend would store them slot by slot (``nbr[k, i]``), so that neighbouring
+    threads read neighbouring addresses."""
 
     INITIAL = 1.5
     PAIR_MARGIN = 1.25

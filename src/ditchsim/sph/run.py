@@ -114,10 +114,15 @@ def check_memory(case: Case, estimate_bytes: int, available_bytes: int | None) -
     if available_bytes is None or estimate_bytes <= MEMORY_SHARE * available_bytes:
         return
     gib = 2.0**30
+    from ditchsim.sph.layout import pair_list_bytes
+
+    pairs = pair_list_bytes(case)
+    hint = (f", or set numerics.neighbour_list = false (the 2D neighbour list takes {pairs} bytes per particle)"
+            if pairs else "")
     raise InputError(
         f"numerics.dx = {case.numerics.dx} m needs about {estimate_bytes / gib:.2f} GiB of memory but only "
         f"{available_bytes / gib:.2f} GiB is available ({MEMORY_SHARE:.0%} usable); increase numerics.dx "
-        f"(memory grows as 1/dx^{case.case.dimension})")
+        f"(memory grows as 1/dx^{case.case.dimension}){hint}")
 
 
 def _simulation_class():
