@@ -17,7 +17,7 @@ def test_info_and_memory_estimate(wedge_case):
                 "memory_estimate_bytes", "tank"):
         assert key in info
     assert info["n_total"] == info["n_fluid"] + info["n_wall"] + info["n_body"] == len(sim.x)
-    # the arrays: the state and its sort buffers (layout.BYTES_PER_PARTICLE), the 2D neighbour list at its
+    # the arrays: the state and the sort's scratch row (layout.BYTES_PER_PARTICLE), the 2D neighbour list at its
     # initial rows (layout.pair_list_bytes) and the cell starts, which grow with the domain
     from ditchsim.sph.layout import BYTES_PER_PARTICLE, pair_list_bytes
 

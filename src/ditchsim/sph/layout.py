@@ -22,35 +22,34 @@ from ditchsim.bodies.motion import FreeDrop, PrescribedMotion, TableMotion, moti
 from ditchsim.coupling.strip import Strip, flaperon_outline, strip_outline
 from ditchsim.errors import InputError
 
-# The solver's own arrays (Simulation.nbytes): float64 x, y, vx, vy, rho (x2 for the sort's double buffer),
-# p, ax, ay, drho, mu_max; int8 kind x2, int32 id x2, int32 cell x2 and order; and the 2D neighbour list
-# (pair_list_bytes, not counted here). Not what a run needs: see below.
-BYTES_PER_PARTICLE = 8 * (5 * 2 + 5) + 1 * 2 + 4 * 2 + 4 * 3
+# The solver's own arrays (Simulation.nbytes): float64 x, y, vx, vy, rho, p, ax, ay, drho, mu_max and the sort's
+# scratch row (the sort permutes the state in place through it); int8 kind, int32 id, int32 cell x2 and order;
+# and the 2D neighbour list (pair_list_bytes, not counted here). Not what a run needs: see below.
+BYTES_PER_PARTICLE = 8 * 11 + 1 + 4 + 4 * 3
 # What the memory check counts (Simulation.estimate_memory): the peak resident memory of a run, measured.
 # A run's peak is its arrays plus a VTU snapshot: the fields in particle-id order (single precision, 36
 # bytes/particle in 3D), the vertex cells, and meshio encoding one field at a time (the field copied,
 # compressed and base64-encoded at once). A checkpoint writes views of the state, and building the case
 # holds the lattice blocks once beside the arrays; both stay below the snapshot.
-# Measured 2026-12-20 by benchmarks/bench_memory.py on the project's 2-core x86_64 machine (23.5 GiB, Python
-# 3.11.7, NumPy + Numba 0.68.1, omp layer), `ditchsim run --max-steps` (initial snapshot and checkpoints
-# included): wedge30 at dx = 0.0025, 0.0018, 0.0012 m (100,968 / 192,325 / 427,348 particles) peaked at
-# 288.6 / 311.3 / 368.5 MB: growth 248.4 and 243.2 bytes/particle (fit 244.4, base 264.1 MB); dambreak at
-# dx = 0.01 / 0.005 m grew by 255.9, plate30_inclined at 0.01 / 0.005 m by 254.2 (the 2026-12-15 figures,
-# 331-344, were before the snapshots went to single precision and the checkpoints to views). The check's
-# figures round these up (270 is ~5 % over the largest growth, 255.9; the base 280 MB over the measured 262.8
-# to 265.7 MB); tests/sph/test_memory.py keeps the per-particle ones above a new measurement.
-# The 2D neighbour list (numerics.neighbour_list, on by default) comes on top, at its exact size
-# (pair_list_bytes: 448 bytes/particle at h = 1.5 dx). With it the same benchmark measured 683.0 and 691.3
-# bytes/particle for wedge30 (2026-12-20), below the 270 + 448 = 718 the check counts.
-PEAK_BYTES_PER_PARTICLE = 270
+# Measured 2026-12-20, after the sort went in place (one scratch row instead of a second copy of the state),
+# by benchmarks/bench_memory.py on the project's 2-core x86_64 machine (23.5 GiB, Python 3.11.7, NumPy + Numba
+# 0.68.1, omp layer), `ditchsim run --max-steps` (initial snapshot and checkpoints included): wedge30 at
+# dx = 0.0025, 0.0018, 0.0012 m (100,968 / 192,325 / 427,348 particles) peaked at 277.1 / 337.7 / 492.6 MB:
+# growth 664.0 and 659.2 bytes/particle, of which the 2D neighbour list (numerics.neighbour_list, on by
+# default) is 448 at its exact size (pair_list_bytes, counted on top): 211-216 for the rest (base 210.5 MB).
+# Before the in-place sort the rest was 235-243, and before the single-precision snapshots 331-344. The check
+# counts 230 (~5 % over 216) over a 280 MB base; tests/sph/test_memory.py keeps the per-particle figures above
+# a new measurement.
+PEAK_BYTES_PER_PARTICLE = 230
 PEAK_BASE_BYTES = 280_000_000
-# 3D (case.dimension = 3: a third row of positions, velocities and accelerations and their sort buffers, 186-210
-# bytes/particle of solver arrays with the cell list). Measured 2026-12-20 on the same machine by
+# 3D (case.dimension = 3: a third row of positions, velocities and accelerations; 133-157 bytes/particle of
+# solver arrays with the cell list). Measured 2026-12-20 on the same machine, after the in-place sort, by
 # benchmarks/bench_memory.py --set case.dimension=3 (`ditchsim run`, 3 steps): hydrostatic with z walls
-# (tank.span 0.3) at 108,863 / 289,017 particles grew by 249.5 bytes/particle (base 263.7 MB), the dam break
-# between symmetry planes (tank.span 0.2) at 142,090 / 397,613 by 275.4 (base 264.3 MB); before the change of
-# 2026-12-20, 330 and 355. The check counts 290 (~5 % over the larger).
-PEAK_BYTES_PER_PARTICLE_3D = 290
+# (tank.span 0.3) at 108,863 / 289,017 particles grew by 221.3 bytes/particle (base 209.7 MB), the dam break
+# between symmetry planes (tank.span 0.2) at 65,180 / 172,382 by 242.6 (base 210.2 MB); before the in-place
+# sort 249.5 and 275.4, and before the single-precision snapshots 330 and 355. The check counts 255 (~5 % over
+# the larger).
+PEAK_BYTES_PER_PARTICLE_3D = 255
 
 
 def peak_memory_bytes(n: int, n_cells: int, shifting: bool = False, dim: int = 2, pair_bytes: int = 0) -> int:

@@ -159,15 +159,6 @@ def gather_f8(src, order, dst):
 
 
 @njit(cache=True, fastmath=False, parallel=True)
-def gather_rows(src, order, dst):
-    """dst[:, k] = src[:, order[k]] (float64 structure-of-arrays rows)."""
-    for k in prange(order.shape[0]):
-        o = order[k]
-        for r in range(src.shape[0]):
-            dst[r, k] = src[r, o]
-
-
-@njit(cache=True, fastmath=False, parallel=True)
 def gather_i4(src, order, dst):
     """dst[k] = src[order[k]] (int32)."""
     for k in prange(order.shape[0]):

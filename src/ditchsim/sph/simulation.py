@@ -171,11 +171,9 @@ class Simulation:
         self.kind = np.empty(n, dtype=np.int8)
         self.kind[:nf], self.kind[nf:nf + nw], self.kind[nf + nw:] = FLUID, WALL, BODY
         self.pid = np.arange(n, dtype=np.int32)
-        self._buf_pos = np.zeros((dim, n))
-        self._buf_vel = np.zeros((dim, n))
-        self._buf_rho = np.zeros(n)
-        self._buf_kind = np.zeros(n, dtype=np.int8)
-        self._buf_pid = np.zeros(n, dtype=np.int32)
+        # the sort permutes the state in place, one row at a time, through this one row (also viewed as int8 and
+        # int32 for kind and pid): 8 bytes per particle instead of a second copy of the state
+        self._scratch = np.zeros(n)
         if scheme.shifting:
             self._shift = np.zeros((dim, n))
         self._rho_min = 0.0 if scheme.p_floor is None else float(eos.density_array(scheme.p_floor, scheme.rho0,
@@ -282,10 +280,10 @@ class Simulation:
 
     @property
     def nbytes(self) -> int:
-        """Bytes of the solver's own arrays (state, sort buffers, cell list; ~BYTES_PER_PARTICLE each) and the 2D
-        neighbour list."""
+        """Bytes of the solver's own arrays (state, the sort's scratch row, cell list; ~BYTES_PER_PARTICLE each)
+        and the 2D neighbour list."""
         arrays = [self.pos, self.vel, self.rho, self.acc, self.drho, self.p, self.mu, self.kind, self.pid,
-                  self._buf_kind, self._buf_pid, self._buf_pos, self._buf_vel, self._buf_rho]
+                  self._scratch]
         if hasattr(self, "_shift"):
             arrays.append(self._shift)
         return (sum(a.nbytes for a in arrays) + self.cells.nbytes
@@ -293,17 +291,20 @@ class Simulation:
 
     # ---------------------------------------------------------------- the step
     def _sort(self) -> None:
+        """Sort the particles by cell: the state (positions, velocities, densities, kinds, ids) is permuted in
+        place, row by row through one scratch row; accelerations, pressures and rates are recomputed after."""
         order = self.cells.build(self.pos)
-        neighbours.gather_rows(self.pos, order, self._buf_pos)
-        self.pos, self._buf_pos = self._buf_pos, self.pos
-        neighbours.gather_rows(self.vel, order, self._buf_vel)
-        self.vel, self._buf_vel = self._buf_vel, self.vel
-        neighbours.gather_f8(self.rho, order, self._buf_rho)
-        self.rho, self._buf_rho = self._buf_rho, self.rho
-        neighbours.gather_i1(self.kind, order, self._buf_kind)
-        self.kind, self._buf_kind = self._buf_kind, self.kind
-        neighbours.gather_i4(self.pid, order, self._buf_pid)
-        self.pid, self._buf_pid = self._buf_pid, self.pid
+        s = self._scratch
+        for row in (*self.pos, *self.vel, self.rho):
+            neighbours.gather_f8(row, order, s)
+            row[:] = s
+        n = len(order)
+        k = s.view(np.int8)[:n]
+        neighbours.gather_i1(self.kind, order, k)
+        self.kind[:] = k
+        i = s.view(np.int32)[:n]
+        neighbours.gather_i4(self.pid, order, i)
+        self.pid[:] = i
 
     def _build_pairs(self) -> None:
         """2D: the neighbour list of the sorted particles, on its own (a step's continuity pass records it)."""
