@@ -10,6 +10,7 @@ import numpy as np
 
 from ditchsim.cases import load_case
 from ditchsim.sph import boundary, equations, neighbours
+from ditchsim.sph.kernels import kernel_gradient_factors
 from ditchsim.sph.simulation import Simulation
 
 
@@ -34,14 +35,22 @@ def test_listed_passes_equal_the_cell_walk_bit_for_bit():
     np.testing.assert_array_equal(drho_list, drho_walk)
     assert np.abs(drho_walk).max() > 0.0
 
-    # the list the continuity pass records is the one the stand-alone build makes
-    built = neighbours.PairList(len(sim.rho), s.h / s.dx)
-    built.build(sim.pos, sim.kind, c, s.h, s.kid)
-    np.testing.assert_array_equal(rec.count, built.count)
+    # the list the continuity pass records: every neighbour within 2h (a dummy's fluid ones), with its F, by
+    # brute force; and the one the simulation itself filled, entry for entry
+    f_scale = abs(kernel_gradient_factors(np.zeros(1), s.h)[0])
     for i in range(0, len(sim.rho), 7):
         k = rec.count[i]
-        np.testing.assert_array_equal(rec.nbr[i, :k], built.nbr[i, :k])
-        np.testing.assert_array_equal(rec.nbf[i, :k], built.nbf[i, :k])
+        d2 = np.sum((sim.pos - sim.pos[:, i:i + 1]) ** 2, axis=0)
+        near = (d2 < 4.0 * s.h * s.h) & (np.arange(len(sim.rho)) != i)
+        if sim.kind[i] != 0:
+            near &= sim.kind == 0
+        assert k == near.sum()
+        assert set(rec.nbr[i, :k].tolist()) == set(np.flatnonzero(near).tolist())
+        np.testing.assert_allclose(rec.nbf[i, :k], kernel_gradient_factors(np.sqrt(d2[rec.nbr[i, :k]]), s.h),
+                                   rtol=1e-12, atol=1e-12 * f_scale)
+        np.testing.assert_array_equal(rec.nbr[i, :k], q.nbr[i, :k])
+        np.testing.assert_array_equal(rec.nbf[i, :k], q.nbf[i, :k])
+    np.testing.assert_array_equal(rec.count, q.count)
 
     b = sim._kin
     pf = s.p_floor if s.p_floor is not None else 0.0

@@ -34,6 +34,9 @@ def _check_covers_growth(case: str, sets: list[str], dxs: tuple[float, float], s
     real measurement (above the arrays alone) and not above the check's ``figure`` plus the 2D neighbour list's
     exact size (layout.pair_list_bytes)."""
     figure += pair_list_bytes(load_case(case, sets))
+    # the kernels compiled into Numba's cache first, in a child of their own (as bench_memory.py does): a child
+    # that compiles them holds LLVM's memory at its peak, and this test may run before any other has compiled
+    measure_peak("sim", case, [f"numerics.dx={2 * max(dxs)}", *sets], steps=1, timeout=180)
     a, b = (measure_peak("run", case, [f"numerics.dx={dx}", *sets], steps=3, timeout=180) for dx in dxs)
     assert sizes[0][0] < a.n < sizes[0][1] and sizes[1][0] < b.n < sizes[1][1]
     growth = (b.peak_rss - a.peak_rss) / (b.n - a.n)

@@ -52,6 +52,9 @@ def test_sort_is_stable_and_deterministic(dim):
 
 
 def _pair_list(pts, kind, h, cap=None):
+    """The list as the solver fills it: the 2D continuity pass records it on its cell walk (PairList.fill), here
+    with water at rest (the list depends on the positions and kinds alone)."""
+    from ditchsim.sph.equations import listed_rates
     from ditchsim.sph.neighbours import PairList
 
     grid = CellGrid.covering(0.0, 0.0, 1.0, 1.0, h)  # cells of side h, as the solver's
@@ -62,7 +65,10 @@ def _pair_list(pts, kind, h, cap=None):
     q = PairList(len(pts), 1.5)
     if cap is not None:
         q.grow(cap / q.PAIR_MARGIN)
-    q.build(pos, kind, cl, h, 0)
+    continuity = listed_rates()[0]
+    vel, rho, drho = np.zeros_like(pos), np.full(len(pts), 1000.0), np.empty(len(pts))
+    q.fill(lambda *rows: continuity(pos, vel, rho, kind, cl.cell_sorted, cl.cell_start, grid.ncx, grid.ncy, h, 0,
+                                    1.0, 10.0, 0.1, 1000.0, 0.0, drho, *rows))
     return pos, kind, q
 
 

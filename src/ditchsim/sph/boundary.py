@@ -48,15 +48,7 @@ def wall_pressure(dim: int):
             ki = kind[i]
             if ki == 0 or ki >= 3:  # fluid, excluded spray
                 continue
-            gx = 0.0
-            gy = -g
-            gz = 0.0
-            if ki == 2:
-                jb = pid[i] - b0
-                gx -= body_acc[0, jb]
-                gy -= body_acc[1, jb]
-                if three:
-                    gz -= body_acc[dim - 1, jb]
+            gx, gy, gz = wall_gravity(ki, pid[i] - b0, body_acc, g, three)
             xi = x[i]
             yi = y[i]
             zi = z[i]
@@ -82,6 +74,21 @@ def wall_pressure(dim: int):
             wall_state(i, sw, spw, srx, sry, srz, gx, gy, gz, p, rho, rho0, b, p_floor, use_floor, three)
 
     return extrapolate_wall_pressure
+
+
+@njit(cache=True, inline="always")
+def wall_gravity(ki, jb, body_acc, g, three):
+    """g - a_w of Eq. 27 for a wall (kind 1: (0, -g, 0)) or body particle (kind 2, its own acceleration
+    ``body_acc[:, jb]``, rows x, y[, z])."""
+    gx = 0.0
+    gy = -g
+    gz = 0.0
+    if ki == 2:
+        gx -= body_acc[0, jb]
+        gy -= body_acc[1, jb]
+        if three:
+            gz -= body_acc[body_acc.shape[0] - 1, jb]
+    return gx, gy, gz
 
 
 @njit(cache=True, inline="always")
@@ -127,12 +134,7 @@ def extrapolate_wall_pressure_listed(pos, rho, p, kind, pid, nbr, count, h, kid,
         ki = kind[i]
         if ki == 0 or ki >= 3:  # fluid, excluded spray
             continue
-        gx = 0.0
-        gy = -g
-        if ki == 2:
-            jb = pid[i] - b0
-            gx -= body_acc[0, jb]
-            gy -= body_acc[1, jb]
+        gx, gy, _ = wall_gravity(ki, pid[i] - b0, body_acc, g, False)
         xi = x[i]
         yi = y[i]
         sw = 0.0

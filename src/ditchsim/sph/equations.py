@@ -211,9 +211,12 @@ def listed_rates():
     @njit(cache=True, fastmath=False, parallel=True, error_model="numpy")
     def continuity_rate(pos, vel, rho, kind, cell, cell_start, ncx, ncy, h, kid, mass, c0, delta, rho0, g, drho,
                         cap, nbr, nbf, count):
-        """Fill drho [kg/m^3/s] of the fluid particles (0 elsewhere) and the neighbour list (rows of ``cap``,
-        ``count`` the true numbers, as :func:`ditchsim.sph.neighbours.build_pairs`); return the largest count
-        (above ``cap`` the list is incomplete and must be built again, larger; drho is right either way)."""
+        """Fill drho [kg/m^3/s] of the fluid particles (0 elsewhere) and the neighbour list: every particle's
+        neighbours j != i within 2h in the walk's order, with their F_ij, into ``nbr[i, :count[i]]`` and
+        ``nbf`` (a wall or body particle's fluid neighbours only, excluded spray none). ``count[i]`` is the true
+        number even above the rows' ``cap`` (the row then holds the first ``cap``); returns the largest count
+        (above ``cap`` the list is incomplete: :meth:`ditchsim.sph.neighbours.PairList.fill` walks again with
+        longer rows; drho is right either way)."""
         support2 = 4.0 * h * h
         inv_h = 1.0 / h
         inv_h2 = inv_h * inv_h

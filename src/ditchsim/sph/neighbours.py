@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from ditchsim.sph.kernels import f_of_q, w_const
+from ditchsim.sph.kernels import f_of_q
 
 
 @dataclass(frozen=True)
@@ -224,43 +224,6 @@ class CellList:
         return self.cell.nbytes + self.cell_sorted.nbytes + self.order.nbytes + self.cell_start.nbytes
 
 
-@njit(cache=True, fastmath=False, parallel=True, error_model="numpy")
-def build_pairs(pos, kind, cell, cell_start, ncx, ncy, h, kid, cap, nbr, nbf, count):
-    """2D: the neighbours j != i within 2h of every particle i, in cell-walk order, into ``nbr[i, :count[i]]``,
-    and their F_ij = (1/r) dW/dr into ``nbf`` (:func:`ditchsim.sph.kernels.f_of_q`). A wall or body particle
-    (kind 1, 2) keeps its fluid neighbours only (the only ones its passes read); excluded spray (kind 3, 4) none.
-    ``count[i]`` is the true number even where it exceeds the capacity ``cap`` (then the row holds the first
-    ``cap``); returns the largest count, so that the caller can grow the rows and build again."""
-    support2 = 4.0 * h * h
-    inv_h = 1.0 / h
-    inv_h2 = inv_h * inv_h
-    wc = w_const(h, kid)
-    x = pos[0]
-    y = pos[1]
-    n = x.shape[0]
-    for i in prange(n):
-        ki = kind[i]
-        m = 0
-        if ki < 3:
-            xi = x[i]
-            yi = y[i]
-            cx, cy, cz = cell_coords(cell[i], ncx, ncy)
-            for row in range(max(cy - 2, 0), min(cy + 3, ncy)):
-                j0, j1 = row_span(cell_start, ncx, row, cx)
-                for j in range(j0, j1):
-                    if ki != 0 and kind[j] != 0:
-                        continue
-                    dx = xi - x[j]
-                    dy = yi - y[j]
-                    r2 = dx * dx + dy * dy
-                    if r2 >= support2 or j == i:
-                        continue
-                    record_pair(nbr, nbf, i, m, cap, j, r2, inv_h, wc, inv_h2, kid)
-                    m += 1
-        count[i] = m
-    return largest(count)
-
-
 @njit(cache=True, inline="always")
 def record_pair(nbr, nbf, i, m, cap, j, r2, inv_h, wc, inv_h2, kid):
     """Put neighbour j (at r^2 = ``r2``) into slot m of particle i's row, if the row has one; return its F_ij."""
@@ -297,9 +260,9 @@ class PairList:
     particle had in the bundled cases, tracked every 10 steps over whole runs, was 1.29 (plate30, dx 0.01 m),
     1.33 (wedge30, 0.005 m), 1.38 (elastic_gate, 0.002 m, to 0.2 s) and 1.45 times (dambreak, 0.02 m, to 1.2 s,
     through the impact on the far wall). A particle with more makes the rows :attr:`PAIR_MARGIN` times its
-    count and the list is built again, so it is always complete. The rows are per particle, the layout a CPU
-    thread reads best; a GPU backend would store them slot by slot (``nbr[k, i]``), so that neighbouring
-    threads read neighbouring addresses."""
+    count and the pass walks again (:meth:`fill`), so the list is always complete. The rows are per particle,
+    the layout a CPU thread reads best; a GPU backend would store them slot by slot (``nbr[k, i]``), so that
+    neighbouring threads read neighbouring addresses."""
 
     INITIAL = 1.5
     PAIR_MARGIN = 1.25
@@ -318,17 +281,15 @@ class PairList:
         self.nbr = np.zeros((self.n, cap), dtype=np.int32)
         self.nbf = np.zeros((self.n, cap), dtype=np.float64)
 
-    def build(self, pos: np.ndarray, kind: np.ndarray, cells: CellList, h: float, kid: int) -> None:
-        """The list of the particles at ``pos`` (sorted by ``cells``, just built)."""
-        g = cells.grid
-        args = (pos, kind, cells.cell_sorted, cells.cell_start, g.ncx, g.ncy, h, kid)
-        biggest = build_pairs(*args, self.cap, self.nbr, self.nbf, self.count)
-        if biggest > self.cap:
+    def fill(self, walk) -> None:
+        """Fill the list by ``walk(cap, nbr, nbf, count)``, a pass that records every particle's neighbours into
+        the rows (:func:`ditchsim.sph.equations.listed_rates`' continuity pass) and returns the largest count:
+        while a particle had more than the rows hold, the rows grow and the pass walks again."""
+        while (biggest := walk(self.cap, self.nbr, self.nbf, self.count)) > self.cap:
             self.grow(biggest)
-            build_pairs(*args, self.cap, self.nbr, self.nbf, self.count)
 
     def grow(self, biggest: int) -> None:
-        """Rows for ``biggest`` neighbours with the margin (the contents are lost: build again)."""
+        """Rows for ``biggest`` neighbours with the margin (the contents are lost: fill again)."""
         self._alloc(int(np.ceil(self.PAIR_MARGIN * biggest)))
 
     @staticmethod

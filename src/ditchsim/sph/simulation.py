@@ -306,10 +306,18 @@ class Simulation:
         neighbours.gather_i4(self.pid, order, i)
         self.pid[:] = i
 
+    def _record_pairs(self, drho: np.ndarray) -> None:
+        """2D: the continuity pass over the cell walk into ``drho``, recording the neighbour list as it goes."""
+        s, g, c = self.scheme, self.grid, self.cells
+        self.pairs.fill(lambda *rows: self._continuity_listed(
+            self.pos, self.vel, self.rho, self.kind, c.cell_sorted, c.cell_start, g.ncx, g.ncy, s.h, s.kid, s.mass,
+            s.c0, s.delta, s.rho0, s.gravity, drho, *rows))
+
     def _build_pairs(self) -> None:
-        """2D: the neighbour list of the sorted particles, on its own (a step's continuity pass records it)."""
+        """2D: the neighbour list of the sorted particles outside a step (its rates go to the scratch row: the
+        step's own continuity pass records the list and its rates)."""
         if self.pairs is not None:
-            self.pairs.build(self.pos, self.kind, self.cells, self.scheme.h, self.scheme.kid)
+            self._record_pairs(self._scratch)
 
     def _apply_shifting(self, dt: float) -> None:
         """Particle shifting (module :mod:`ditchsim.sph.shifting`), then re-sort the shifted particles."""
@@ -322,16 +330,10 @@ class Simulation:
         self._sort()
 
     def _continuity(self) -> None:
-        s, g, c = self.scheme, self.grid, self.cells
         if self.pairs is not None:
-            q = self.pairs
-            biggest = self._continuity_listed(self.pos, self.vel, self.rho, self.kind, c.cell_sorted, c.cell_start,
-                                              g.ncx, g.ncy, s.h, s.kid, s.mass, s.c0, s.delta, s.rho0, s.gravity,
-                                              self.drho, q.cap, q.nbr, q.nbf, q.count)
-            if biggest > q.cap:  # a particle with more neighbours than the rows hold: larger rows, built again
-                q.grow(biggest)
-                self._build_pairs()
+            self._record_pairs(self.drho)
             return
+        s, g, c = self.scheme, self.grid, self.cells
         self._continuity_rate(self.pos, self.vel, self.rho, self.kind, c.cell_sorted, c.cell_start, g.ncx, g.ncy,
                               g.ncz, s.h, s.kid, s.mass, s.c0, s.delta, s.rho0, s.gravity, self.drho, *self._mirror)
 
