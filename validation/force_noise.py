@@ -4,6 +4,8 @@ Run by hand (not by the test suite), one simulation after another:
 
     nice -n 10 .venv/bin/python validation/force_noise.py            # every run, the table, the figure
     nice -n 10 .venv/bin/python validation/force_noise.py --reuse    # reuse the runs in runs/force_noise/
+    .venv/bin/python validation/force_noise.py --study realisations --c0-factors 10,20 \
+        --md docs/force-noise/realisations.md                     # studies 4-5
 
 Every run goes through the Simulation API and records (t, depth, Fy) at every step. Over the linear range of
 :func:`ditchsim.post.fits.linear_window` it measures, with :func:`ditchsim.post.noise.force_noise`:
@@ -25,7 +27,22 @@ The studies:
    half that c0 (given as water.sound_speed). A period that follows dx / vy is the body crossing the rows of
    the initial lattice; one that follows a length / c0 is acoustic;
 3. the initial lattice: plate30_inclined at dx 0.01 m with the fluid particles' start positions displaced
-   at random by up to +-0.1 dx in x and y (seeded): an experiment made here, not a solver option.
+   at random by up to +-0.1 dx in x and y (seeded): an experiment made here, not a solver option;
+4. realisations (``--study realisations``): the reproduction's 30 deg plate in its quick mode's open water
+   (1.5 m of water below and beside it) at dx = 0.01 m, run ``REALIZATIONS`` times with the start positions
+   displaced by up to +-0.05 dx, one seed each. The displacement is far below anything the force resolves,
+   but it changes the noise's phase: the spread of the fitted C_alpha over the seeds is how far one run's
+   value moves by its noise alone, to set beside the standard error the reproduction's fit gives one run.
+   The mean of the seeds' curves splits the residual into a part common to all seeds and a random part.
+   Beside the fit's standard error (AR(1) inflation, :func:`ditchsim.post.fits.fit_through_origin`) it
+   prints one from an AR(4) estimate of the residuals' long-run variance, and checks both on synthetic noise
+   of known kind (white, AR(1), narrow band), where the true scatter of the slope is known. With
+   ``--c0-factors 10,20`` the same seeds also run at twice the rule's c0 (in 3 m of water, so that no wall's
+   echo returns within the run) and the two means are compared: the sound speed's effect with the noise of
+   one run averaged out;
+5. where on the face (the same runs): the body particles' vertical force summed in ``FACE_BINS`` bins along
+   the lower face from the keel, and each bin's share of the mean force and of the residual about a smooth
+   curve, beside the path of Wagner's spray root, (pi/2) y / sin(alpha) from the keel, over the window.
 
 Columns of the table: ``noise`` and ``noise q`` [%] as above; ``period``: the periodogram's highest peak;
 ``median period``: the period splitting the residual's power in halves (robust when, as here, the noise is
@@ -59,10 +76,10 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 from ditchsim.cases import load_case  # noqa: E402
 from ditchsim.errors import SimulationError  # noqa: E402
-from ditchsim.post.fits import fit_through_origin, linear_window  # noqa: E402
+from ditchsim.post.fits import fit_through_origin, linear_window, slope_unit  # noqa: E402
 from ditchsim.post.noise import force_noise  # noqa: E402
 from ditchsim.sph.layout import plan_layout  # noqa: E402
-from ditchsim.sph.simulation import FLUID, Simulation, sound_speed_for  # noqa: E402
+from ditchsim.sph.simulation import BODY, FLUID, Simulation, sound_speed_for  # noqa: E402
 from ditchsim.theory.plate import force_inclined  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -72,6 +89,15 @@ CASES = ("plate15", "plate30", "plate45", "wedge30", "plate30_inclined", "plate3
 OUTPUT_EVERY = 10  # rows of forces.csv: the cadence the reproduction's slope uncertainty is computed at
 PERTURB = 0.1  # x dx: the initial-lattice experiment
 DEMO = "plate30_inclined"
+#: studies 4 and 5: the 30 deg plate in the quick reproduction's open water (reproduce.plan.OPEN_WATER)
+ENSEMBLE_CASE = "plate30"
+ENSEMBLE_DX = 0.01
+ENSEMBLE_PERTURB = 0.05  # x dx
+REALIZATIONS = 10
+FACE_BINS = 24  # over the chord
+#: the smooth curve the face bins' residuals are taken about: a local quadratic over this much depth [m]
+#: (2 ms at 10 m/s, longer than the noise's periods of 1-1.5 ms at dx 0.01 m)
+BIN_SPAN = 0.02
 
 
 @dataclass(frozen=True)
@@ -80,10 +106,20 @@ class Spec:
     dx: float
     remedy: str = "none"  # none | shifting | perturbed
     c0_scale: float = 1.0  # x the case's auto c0
+    seed: int = 12345  # of the perturbed start positions
+    perturb: float = PERTURB  # x dx, their largest displacement
+    domain: tuple[str, ...] = ()  # overrides of the water depth and tank clearance
+    face_bins: bool = False  # record the body's force in FACE_BINS bins along the face (plates)
+    c0_factor: float | None = None  # numerics.c0_factor (None: the case's, 10)
 
     @property
     def key(self) -> str:
-        return f"{self.case}_dx{self.dx:g}_{self.remedy}_c0x{self.c0_scale:g}"
+        key = f"{self.case}_dx{self.dx:g}_{self.remedy}_c0x{self.c0_scale:g}"
+        if self.domain or self.face_bins:
+            key += f"_open_p{self.perturb:g}_s{self.seed}"
+        if self.c0_factor is not None:
+            key += f"_f{self.c0_factor:g}"
+        return key
 
 
 def plan() -> list[Spec]:
@@ -93,8 +129,23 @@ def plan() -> list[Spec]:
     return specs
 
 
+def realisation_plan(c0_factors: tuple[float, ...] = (10.0,)) -> list[Spec]:
+    """Studies 4 and 5: the open-water 30 deg plate, one run per seed (and per c0 factor: the rule's 10, as the
+    bundled cases, and any other given, with the artificial viscosity at the rule's speed as the c0 rule
+    keeps it)."""
+    from ditchsim.reproduce.plan import LARGER_WATER, OPEN_WATER
+
+    # the rule's c0 hears no wall of the open water before the run ends; twice it needs the larger domain
+    # (an echo returns after 2 D / c0: 11 ms at 272 m/s in 1.5 m, 11 ms at 544 m/s in 3 m; the run lasts 10 ms)
+    return [Spec(ENSEMBLE_CASE, ENSEMBLE_DX, "perturbed", seed=k, perturb=ENSEMBLE_PERTURB,
+                 domain=OPEN_WATER if f == 10.0 else LARGER_WATER, face_bins=True, c0_factor=None if f == 10.0 else f)
+            for f in c0_factors for k in range(1, REALIZATIONS + 1)]
+
+
 def _case(spec: Spec, c0: float | None = None):
-    sets = [f"numerics.dx={spec.dx}"]
+    sets = [f"numerics.dx={spec.dx}", *spec.domain]
+    if spec.c0_factor is not None:
+        sets.append(f"numerics.c0_factor={spec.c0_factor:g}")
     if spec.remedy == "shifting":
         sets.append("numerics.shifting=true")
     if c0 is not None:
@@ -111,9 +162,9 @@ def simulate(spec: Spec) -> dict[str, np.ndarray | float]:
     case = _case(spec, c0)
     sim = Simulation.from_case(case)
     if spec.remedy == "perturbed":
-        rng = np.random.default_rng(12345)
+        rng = np.random.default_rng(spec.seed)
         f = sim.kind == FLUID
-        d = PERTURB * spec.dx
+        d = spec.perturb * spec.dx
         sim.x[f] += rng.uniform(-d, d, int(f.sum()))
         sim.y[f] += rng.uniform(-d, d, int(f.sum()))
         sim.y[f] = np.minimum(sim.y[f], 0.0)  # nothing above the calm surface
@@ -122,14 +173,32 @@ def simulate(spec: Spec) -> dict[str, np.ndarray | float]:
         sim._momentum()
         sim.dt_next = sim._stable_dt()
     target = float(case.run.until_depth)
-    rows = []
+    rows, bins = [], []
     t0 = time.perf_counter()
     while sim.depth < target:
         r = sim.step()
         rows.append((r.t, r.depth, r.fy))
+        if spec.face_bins:
+            bins.append(_face_bins(sim, case))
     a = np.asarray(rows)
-    return {"t": a[:, 0], "depth": a[:, 1], "fy": a[:, 2], "c0": float(sim.scheme.c0),
-            "wall_s": time.perf_counter() - t0, "steps": float(len(rows))}
+    out = {"t": a[:, 0], "depth": a[:, 1], "fy": a[:, 2], "c0": float(sim.scheme.c0),
+           "wall_s": time.perf_counter() - t0, "steps": float(len(rows))}
+    if spec.face_bins:
+        out["face_fy"] = np.asarray(bins)
+    return out
+
+
+def _face_bins(sim, case) -> np.ndarray:
+    """The water's vertical force on the plate [N/m] in FACE_BINS bins of its chord, from the keel (its
+    lowest point) along the lower face, summed over the body particles of each bin (all the rows of its
+    thickness)."""
+    b = sim.kind == BODY
+    x, y = sim.pos[0][b], sim.pos[1][b]
+    k = int(np.argmin(y))
+    alpha = math.radians(case.body.alpha_deg)
+    s = (x - x[k]) * math.cos(alpha) + (y - y[k]) * math.sin(alpha)
+    idx = np.clip((s / float(case.body.length) * FACE_BINS).astype(np.int64), 0, FACE_BINS - 1)
+    return np.bincount(idx, weights=sim.scheme.mass * sim.acc[1][b], minlength=FACE_BINS)
 
 
 def load_or_run(spec: Spec, reuse: bool) -> dict:
@@ -204,7 +273,8 @@ def table(ms: list[Measured]) -> None:
             change = f"{_pct(ch)} +- {100 * unc:.1f}"
         else:
             change = "-"
-        print(f"| {m.spec.case} | {m.spec.dx:g} | {m.c0:.0f} | {m.spec.remedy} | {m.window[0]:.3f}-"
+        remedy = f"{m.spec.remedy} (seed {m.spec.seed})" if m.spec.face_bins else m.spec.remedy
+        print(f"| {m.spec.case} | {m.spec.dx:g} | {m.c0:.0f} | {remedy} | {m.window[0]:.3f}-"
               f"{m.window[1]:.3f} | {100 * m.rms:.1f} | {100 * m.rms_quad:.1f} | {1e3 * m.period:.3f} | "
               f"{1e3 * m.median_period:.3f} | {m.tonal:.2f} | {m.eq14:.3f} | {100 * m.slope_unc / m.slope:.1f} | "
               f"{change} | {m.wall_s:.0f} |")
@@ -287,34 +357,256 @@ def figure(ms: list[Measured]) -> None:
     print(f"\nwrote {FIGURE.relative_to(ROOT)}")
 
 
+def _c_alpha_unit(case) -> float:
+    alpha, _ = _geometry(case)
+    return slope_unit(float(case.motion.vy) + float(case.motion.vx) * math.tan(alpha), alpha,
+                      float(case.water.density))
+
+
+def long_run_stderr(y: np.ndarray, f: np.ndarray, slope: float, order: int = 4) -> float:
+    """Standard error of the slope of F = k y from the residuals' long-run variance, estimated by an
+    autoregressive fit of order ``order`` (Yule-Walker; Berk 1974, Ann. Statist. 2, 489-502): s^2 / (1 -
+    sum a_k)^2, the residuals' spectral density at zero frequency. Unlike an AR(1) inflation it follows noise
+    that oscillates, whose autocorrelation turns negative."""
+    from scipy.linalg import solve_toeplitz
+
+    e = f - slope * y
+    e = e - e.mean()
+    n = e.size
+    r = np.array([np.dot(e[k:], e[:n - k]) / n for k in range(order + 1)])
+    a = solve_toeplitz(r[:order], r[1:])
+    s2 = r[0] - float(np.dot(a, r[1:]))
+    lrv = max(s2, 0.0) / (1.0 - float(a.sum())) ** 2
+    return math.sqrt(lrv / float(np.dot(y, y)))
+
+
+def realisation_study(ms: list[Measured]) -> None:
+    """Study 4, for each c0 factor run: the seeds' C_alpha, one run's standard error, their spread, and the
+    common residual; then the factors' mean C_alpha against each other."""
+    groups: dict[float | None, list[Measured]] = {}
+    for m in ms:
+        if m.spec.face_bins:
+            groups.setdefault(m.spec.c0_factor, []).append(m)
+    means = {f: _realisations(g) for f, g in groups.items() if len(g) >= 2}
+    if len(means) < 2 or None not in means:
+        return
+    base, base_se = means[None]
+    print("\nthe mean C_alpha of the seeds against the rule's c0 (factor 10), +- its standard error (spread / "
+          "sqrt(seeds)); the change +- the standard error of the difference")
+    print("| c0 factor | seeds | mean C_alpha | change against factor 10 |")
+    print("|---|---|---|---|")
+    print(f"| 10 | {len(groups[None])} | {base:.3f} +- {base_se:.3f} | - |")
+    for f, (c, se) in sorted((k, v) for k, v in means.items() if k is not None):
+        print(f"| {f:g} | {len(groups[f])} | {c:.3f} +- {se:.3f} | {100 * (c / base - 1):+.1f} +- "
+              f"{100 * math.hypot(se, base_se) / base:.1f} % |")
+
+
+def _realisations(ms: list[Measured]) -> tuple[float, float]:
+    """One c0 factor's seeds (study 4); returns their mean C_alpha and its standard error (spread / sqrt n)."""
+    case = _case(ms[0].spec)
+    unit = _c_alpha_unit(case)
+    lo, hi = ms[0].window
+    rows = slice(OUTPUT_EVERY - 1, None, OUTPUT_EVERY)
+    wall = min(float(case.water.depth), float(case.tank.clearance))
+    echo = 2.0 * wall / ms[0].c0
+    run_time = float(case.run.until_depth) / float(case.motion.vy)
+    if echo < run_time:
+        raise ValueError(f"realisations: the walls' echo returns after {1e3 * echo:.1f} ms, within the run's "
+                         f"{1e3 * run_time:.1f} ms: not open water")
+    print(f"\nrealisations: {case.case.name} at dx = {ms[0].spec.dx:g} m in open water "
+          f"({', '.join(ms[0].spec.domain)}: the walls' echo returns after {1e3 * echo:.1f} ms, the run lasts "
+          f"{1e3 * run_time:.1f} ms), c0 = {ms[0].c0:.0f} m/s (numerics.c0_factor "
+          f"{case.numerics.c0_factor:g}), start positions displaced by up to +-{ms[0].spec.perturb:g} dx; "
+          f"C_alpha fitted as the reproduction does (every {OUTPUT_EVERY}th step, window {lo:.3f}-{hi:.3f} m)")
+    print("| seed | C_alpha | its standard error (the fit's, AR(1) inflation) | from an AR(4) long-run variance "
+          "| noise [%] |")
+    print("|---|---|---|---|---|")
+    cs, ses, lrs = [], [], []
+    for m in ms:
+        y, f = m.d["depth"][rows], m.d["fy"][rows]
+        fit = fit_through_origin(y, f, lo, hi)
+        sel = (y >= lo) & (y <= hi)
+        cs.append(fit.slope / unit)
+        ses.append(fit.stderr / unit)
+        lrs.append(long_run_stderr(y[sel], f[sel], fit.slope) / unit)
+        print(f"| {m.spec.seed} | {cs[-1]:.3f} | {ses[-1]:.3f} | {lrs[-1]:.3f} | {100 * m.rms:.1f} |")
+    cs, ses, lrs = np.array(cs), np.array(ses), np.array(lrs)
+    n = cs.size
+    sd = float(np.std(cs, ddof=1))
+    from scipy.stats import chi2
+
+    lo_sd, hi_sd = (sd * math.sqrt((n - 1) / chi2.ppf(q, n - 1)) for q in (0.975, 0.025))
+    print(f"\nmean C_alpha {cs.mean():.3f}; spread over the {n} seeds (sample standard deviation) {sd:.3f} "
+          f"({100 * sd / cs.mean():.1f} %; 95 % interval {lo_sd:.3f}-{hi_sd:.3f}); one run's standard error "
+          f"{ses.mean():.3f} on average ({ses.min():.3f}-{ses.max():.3f}), {ses.mean() / sd:.1f} x the spread; "
+          f"from the AR(4) long-run variance {lrs.mean():.3f} ({lrs.mean() / sd:.1f} x)")
+    grid = np.linspace(lo, hi, 400)
+    f = np.array([np.interp(grid, m.d["depth"], m.d["fy"]) for m in ms])
+    mean = f.mean(axis=0)
+    k = float(np.dot(grid, mean) / np.dot(grid, grid))
+    scale = float(np.mean(k * grid))
+    common_total = float(np.sqrt(np.mean((mean - k * grid) ** 2))) / scale
+    single = float(np.sqrt(np.mean((f - mean) ** 2) * n / (n - 1))) / scale  # one seed about the mean
+    common = math.sqrt(max(common_total ** 2 - single ** 2 / n, 0.0))
+    print(f"residual about F = k y: one seed about the seeds' mean {100 * single:.1f} % (rms over the mean "
+          f"force); the mean curve about its line {100 * common_total:.1f} %, of which "
+          f"{100 * single / math.sqrt(n):.1f} % is what {n} random seeds leave, so about {100 * common:.1f} % "
+          f"is common to every seed")
+    return float(cs.mean()), sd / math.sqrt(n)
+
+
+#: the estimator check: synthetic noises (name, generator of an AR(2) x_k = a1 x_{k-1} + a2 x_{k-2} + e_k given
+#: as a period [rows] and a pole radius, or AR(1) / white), on the window's rows
+SYNTHETIC = (("white", None), ("AR(1), rho 0.8", 0.8), ("narrow band, period 12 rows, r 0.9", (12, 0.9)),
+             ("narrow band, period 12 rows, r 0.97", (12, 0.97)), ("narrow band, period 30 rows, r 0.95", (30, 0.95)),
+             ("narrow band, period 6 rows, r 0.9", (6, 0.9)))
+
+
+def estimator_study(rows: int = 70, draws: int = 2000, seed: int = 7) -> None:
+    """The two standard errors against the true scatter of the slope, on synthetic noise of known kind: F = y
+    + noise over ``rows`` rows of the 30 deg plate's window, ``draws`` times each."""
+    rng = np.random.default_rng(seed)
+    y = np.linspace(0.032, 0.1, rows)
+
+    def noise(kind):
+        burn = 400
+        e = rng.standard_normal(rows + burn)
+        if kind is None:
+            return e[burn:]
+        a1, a2 = (kind, 0.0) if isinstance(kind, float) else (2 * kind[1] * math.cos(2 * math.pi / kind[0]),
+                                                              -kind[1] ** 2)
+        x = np.zeros_like(e)
+        for k in range(2, e.size):
+            x[k] = a1 * x[k - 1] + a2 * x[k - 2] + e[k]
+        return x[burn:]
+
+    print(f"\nthe standard errors on synthetic noise ({draws} draws of F = y + noise, {rows} rows over "
+          f"{y[0]:.3f}-{y[-1]:.3f} m): rms of each estimate over the true scatter of the fitted slope")
+    print("| noise | the fit's (AR(1) inflation) | AR(4) long-run variance |")
+    print("|---|---|---|")
+    for name, kind in SYNTHETIC:
+        ks, a, b = [], [], []
+        for _ in range(draws):
+            f = y + 0.05 * noise(kind)
+            fit = fit_through_origin(y, f, y[0], y[-1])
+            ks.append(fit.slope)
+            a.append(fit.stderr)
+            b.append(long_run_stderr(y, f, fit.slope))
+        true = float(np.std(ks))
+        ra, rb = (math.sqrt(float(np.mean(np.square(v)))) / true for v in (a, b))
+        print(f"| {name} | {ra:.2f} | {rb:.2f} |")
+
+
+def face_study(ms: list[Measured]) -> None:
+    """Study 5: where along the face the force and its noise are."""
+    ms = [m for m in ms if m.spec.face_bins and m.spec.c0_factor is None and "face_fy" in m.d]
+    if not ms:
+        return
+    case = _case(ms[0].spec)
+    alpha, length = _geometry(case)
+    lo, hi = ms[0].window
+    share_f = np.zeros(FACE_BINS)
+    var = np.zeros(FACE_BINS)
+    var_total = 0.0
+    for m in ms:
+        y, fb = m.d["depth"], m.d["face_fy"]
+        sel = (y >= lo) & (y <= hi)
+        share_f += fb[sel].mean(axis=0)
+        for j in range(FACE_BINS):
+            if np.any(fb[sel, j] != 0.0):
+                r = force_noise(y, fb[:, j], lo, hi, smoothing="savgol", span=BIN_SPAN)
+                var[j] += r.rms ** 2
+        var_total += force_noise(y, fb.sum(axis=1), lo, hi, smoothing="savgol", span=BIN_SPAN).rms ** 2
+    share_f /= share_f.sum()
+    root = [(0.5 * math.pi) * d / math.sin(alpha) for d in (lo, hi)]
+    print(f"\nwhere on the face ({len(ms)} seeds, window {lo:.3f}-{hi:.3f} m): the body's vertical force in "
+          f"{FACE_BINS} bins of its {length:g} m chord from the keel; residual about a local quadratic over "
+          f"{BIN_SPAN:g} m of depth. Wagner's spray root, (pi/2) y / sin(alpha) from the keel, runs from "
+          f"{root[0]:.3f} to {root[1]:.3f} m over the window")
+    print("| from the keel [m] | share of the mean force [%] | share of the bins' residual variance [%] |")
+    print("|---|---|---|")
+    vs = var.sum()
+    for j in range(FACE_BINS):
+        if share_f[j] == 0.0 and var[j] == 0.0:
+            continue
+        print(f"| {j * length / FACE_BINS:.3f}-{(j + 1) * length / FACE_BINS:.3f} | {100 * share_f[j]:.1f} | "
+              f"{100 * var[j] / vs:.1f} |")
+    print(f"\nthe bins' residual variances add up to {vs / var_total:.2f} x the total force's: "
+          f"{'the bins move together' if vs < var_total else 'neighbouring bins partly cancel'}")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--reuse", action="store_true", help="reuse the runs saved in runs/force_noise/")
     ap.add_argument("--only", default="", help="comma-separated run keys (see --list)")
     ap.add_argument("--list", action="store_true", help="list the runs and stop")
+    ap.add_argument("--study", choices=("remedies", "realisations"), default="remedies",
+                    help="studies 1-3 (remedies, period, lattice) or 4-5 (realisations, where on the face)")
+    ap.add_argument("--md", type=Path, default=None, help="also write what is printed into this file")
+    ap.add_argument("--report-only", action="store_true", help="simulate nothing: the saved runs only")
+    ap.add_argument("--c0-factors", default="10", help="realisations: the c0 factors to run the seeds at (10,20)")
     args = ap.parse_args(argv)
-    specs = plan()
+    if args.md is not None:
+        return _tee(args.md, lambda: _run(args))
+    return _run(args)
+
+
+def _run(args) -> int:
+    factors = tuple(float(v) for v in args.c0_factors.split(","))
+    specs = plan() if args.study == "remedies" else realisation_plan(factors)
     if args.list:
         print("\n".join(s.key for s in specs))
         return 0
     if args.only:
         keep = set(args.only.split(","))
         specs = [s for s in specs if s.key in keep]
+    if args.report_only:
+        specs = [s for s in specs if (CACHE / f"{s.key}.npz").exists()]
     t0 = time.perf_counter()
     ms = []
     for s in specs:
         try:
-            d = load_or_run(s, args.reuse)
+            d = load_or_run(s, args.reuse or args.report_only)
         except SimulationError as exc:  # reported, and the others go on
             print(f"{s.key}: FAILED: {exc}", flush=True)
             continue
         ms.append(measure(s, d))
         print(f"{s.key}: {int(d['steps'])} steps, {float(d['wall_s']):.0f} s", file=sys.stderr, flush=True)
-    table(ms)
-    period_study(ms)
-    figure(ms)
+    if args.study == "remedies":
+        table(ms)
+        period_study(ms)
+        figure(ms)
+    else:
+        table(ms)
+        realisation_study(ms)
+        estimator_study()
+        face_study(ms)
     print(f"\ntotal wall time {time.perf_counter() - t0:.0f} s")
     return 0
+
+
+def _tee(path: Path, body) -> int:
+    """Run ``body`` with what it prints also going into ``path`` (written whole, atomically, at the end)."""
+    import contextlib
+    import io
+
+    buf = io.StringIO()
+
+    class Both(io.TextIOBase):
+        def write(self, text):
+            sys.__stdout__.write(text)
+            buf.write(text)
+            return len(text)
+
+    with contextlib.redirect_stdout(Both()):
+        rc = body()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(f"# Force noise: {path.stem}\n\nMade by `python validation/force_noise.py "
+                   f"{' '.join(a for a in sys.argv[1:])}` ({time.strftime('%Y-%m-%d')}); the script's docstring "
+                   f"says what each study measures.\n\n{buf.getvalue()}", encoding="utf-8")
+    tmp.replace(path)
+    return rc
 
 
 if __name__ == "__main__":
