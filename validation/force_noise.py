@@ -76,11 +76,12 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 from ditchsim.cases import load_case  # noqa: E402
 from ditchsim.errors import SimulationError  # noqa: E402
+from ditchsim.io.atomic import atomic_write_text  # noqa: E402
 from ditchsim.post.fits import fit_through_origin, linear_window, slope_unit  # noqa: E402
 from ditchsim.post.noise import force_noise  # noqa: E402
 from ditchsim.sph.layout import plan_layout  # noqa: E402
 from ditchsim.sph.simulation import BODY, FLUID, Simulation, sound_speed_for  # noqa: E402
-from ditchsim.theory.plate import force_inclined  # noqa: E402
+from ditchsim.theory.plate import equivalent_vertical_speed, force_inclined  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 CACHE = ROOT / "runs" / "force_noise"
@@ -358,9 +359,10 @@ def figure(ms: list[Measured]) -> None:
 
 
 def _c_alpha_unit(case) -> float:
+    """The force slope per unit C_alpha of the case's plate (Eq. 14 at its equivalent vertical speed)."""
     alpha, _ = _geometry(case)
-    return slope_unit(float(case.motion.vy) + float(case.motion.vx) * math.tan(alpha), alpha,
-                      float(case.water.density))
+    v0 = float(equivalent_vertical_speed(case.motion.vx, case.motion.vy, alpha))
+    return slope_unit(v0, alpha, float(case.water.density))
 
 
 def long_run_stderr(y: np.ndarray, f: np.ndarray, slope: float, order: int = 4) -> float:
@@ -572,12 +574,11 @@ def _run(args) -> int:
             continue
         ms.append(measure(s, d))
         print(f"{s.key}: {int(d['steps'])} steps, {float(d['wall_s']):.0f} s", file=sys.stderr, flush=True)
+    table(ms)
     if args.study == "remedies":
-        table(ms)
         period_study(ms)
         figure(ms)
     else:
-        table(ms)
         realisation_study(ms)
         estimator_study()
         face_study(ms)
@@ -601,11 +602,9 @@ def _tee(path: Path, body) -> int:
     with contextlib.redirect_stdout(Both()):
         rc = body()
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(f"# Force noise: {path.stem}\n\nMade by `python validation/force_noise.py "
-                   f"{' '.join(a for a in sys.argv[1:])}` ({time.strftime('%Y-%m-%d')}); the script's docstring "
-                   f"says what each study measures.\n\n{buf.getvalue()}", encoding="utf-8")
-    tmp.replace(path)
+    atomic_write_text(path, f"# Force noise: {path.stem}\n\nMade by `python validation/force_noise.py "
+                            f"{' '.join(sys.argv[1:])}` ({time.strftime('%Y-%m-%d')}); the script's docstring "
+                            f"says what each study measures.\n\n{buf.getvalue()}")
     return rc
 
 
