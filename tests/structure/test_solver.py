@@ -119,3 +119,28 @@ def test_stiffness_damping_gives_the_rayleigh_damping_ratio():
     e = res.energies
     assert abs(e.balance_error()[-1]) < 1e-3 * e.kinetic[0]
     assert e.damping_work[-1] > 0.5 * e.kinetic[0]
+
+
+def test_mass_damping_leaves_a_guided_body_s_translation_alone():
+    """A beam whose root node is driven at a constant 30 m/s across and down, the rest free, with strong
+    mass-proportional damping: damping acts on the velocity relative to the supports' rigid motion, so the
+    beam translates rigidly (Galilean invariance: at constant velocity nothing deforms), with no strain and
+    no damping loss; damping on the absolute velocity would drag the free nodes behind the root."""
+    n = 10
+    fr = beam(n)
+    vel = np.array([20.0, -30.0])
+    sup = solver.Supports(fixed=np.array([2]), prescribed_dofs=np.array([0, 1]), velocity=lambda t: vel.copy(),
+                          rigid_velocity=lambda t: vel.copy())
+    v0 = np.zeros(3 * fr.n_nodes)
+    v0[0::3], v0[1::3] = vel
+    omega1 = 1.875104069**2 * np.sqrt(E * H**2 / (12 * RHO)) / L**2
+    t_end = 2 * 2 * np.pi / omega1
+    res = solver.run(fr, solver.SolverOptions(t_end=t_end, damping=omega1), supports=sup, v0=v0)
+    u = res.state.u
+    np.testing.assert_allclose(u[0::3], vel[0] * t_end, rtol=1e-9)
+    np.testing.assert_allclose(u[1::3], vel[1] * t_end, rtol=1e-9)
+    np.testing.assert_allclose(u[2::3], 0.0, atol=1e-12)
+    e = res.energies
+    assert abs(e.damping_work[-1]) < 1e-9 * e.kinetic[0]
+    assert e.elastic[-1] < 1e-9 * e.kinetic[0]
+

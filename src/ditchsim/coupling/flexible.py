@@ -30,7 +30,8 @@ the nodes equals the total force on the particles: Newton's third law holds acro
 
     v += dt/2 M^-1 F_water(t)                     external half kick, as the water's first kick
     n substeps of size dt/n: central differences with the internal forces, the strip's weight, the supports'
-        prescribed motion and damping (n = ceil(dt / (dt_safety x the critical step)): a subcycle)
+        prescribed motion and damping (n = ceil(dt / (dt_safety x the critical step)): a subcycle), made by
+        the one-way solver's own stepper (ditchsim.structure.solver.CentralDifference)
     ... the water drifts with the particles' new positions, its forces at t + dt are evaluated ...
     v += dt/2 M^-1 F_water(t + dt)                external half kick, as the water's second kick
 
@@ -57,6 +58,7 @@ from ditchsim.errors import InputError, SimulationError
 from ditchsim.sph.body import Body
 from ditchsim.structure.beam_section import homogeneous_section
 from ditchsim.structure.frame import Frame
+from ditchsim.structure.solver import W_KICKS, CentralDifference, Supports, critical_step
 
 __all__ = ["MAX_SUBSTEPS", "FlexibleBody", "nodal_loads", "strip_frame"]
 
@@ -113,7 +115,6 @@ class FlexibleBody(Body):
         nn = fr.n_nodes
         ndof = 3 * nn
         self.mass = fr.mass
-        self.minv = 1.0 / fr.mass
         nv = len(strip.vertex_node)
         if strip.pinned_nodes is not None:  # a section with supports of its own (the flaperon's hinge)
             clamped, pinned = [], sorted(int(k) for k in strip.pinned_nodes)
@@ -122,68 +123,57 @@ class FlexibleBody(Body):
             pinned = sorted({int(strip.vertex_node[k % nv]) for k in st.pinned} - set(clamped))
         self.trans_dofs = np.array([3 * n_ + c for n_ in clamped + pinned for c in (0, 1)], dtype=np.int64)
         self.rot_dofs = np.array([3 * n_ + 2 for n_ in clamped], dtype=np.int64)
-        self.cons = np.sort(np.concatenate([self.trans_dofs, self.rot_dofs]))
-        self.free = np.ones(ndof, dtype=bool)
-        self.free[self.cons] = False
-        self.damping = float(st.damping)
         self.f_grav = np.zeros(ndof)
         self.f_grav[1::3] = -fr.mass[1::3] * gravity
+        motion = self.motion
+        n_held = len(clamped) + len(pinned)
+        # the held nodes translate with the motion law and the clamped ones do not rotate
+        supports = Supports(fixed=self.rot_dofs, prescribed_dofs=self.trans_dofs,
+                            velocity=lambda t: np.tile(motion.velocity(t), n_held),
+                            rigid_velocity=motion.velocity)
         zeta = float(st.stiffness_damping)
-        self.beta = 2.0 * zeta / (2.0 / fr.stable_time_step())  # beta K, zeta at the highest mode
-        # the critical step with that damping (Hughes 1987, sec. 9.3), as structure.solver
-        self.crit = fr.stable_time_step() * (math.sqrt(1.0 + zeta * zeta) - zeta)
+        self.crit = critical_step(fr, zeta)
         self.dt_sub_max = float(st.dt_safety) * self.crit
-        self.f_visc = np.zeros(3 * fr.n_nodes)
-        self.u = np.zeros(ndof)
-        self.v = np.zeros(ndof)
         v0 = self.motion.velocity(0.0)
-        self.v[0::3], self.v[1::3] = v0[0], v0[1]
-        self.elem = fr.new_state()
-        self.f_int = np.zeros(ndof)
-        fr.internal_forces(self.u, self.elem, self.f_int)
-        self.a_int = np.zeros(ndof)  # internal + weight + damping, of the last substep
+        v_init = np.zeros(ndof)
+        v_init[0::3], v_init[1::3] = v0[0], v0[1]
+        # the structure's stepper, shared with the one-way solver: the weight is its load in the substeps,
+        # the water's comes as kicks at the SPH step's ends (module docstring)
+        self.cd = CentralDifference(fr, supports, self.f_grav, damping=float(st.damping), stiffness_damping=zeta,
+                                    v0=v_init)
         self.f_water = np.zeros(ndof)  # nodal loads of the water at the last momentum pass
         self.u_step0 = np.zeros(ndof)
-        self.vel_sup = np.array(v0, dtype=float)  # the supports' velocity at the last imposition
-        # the supports' reaction at the last substep (initially: what holds the strip against its weight)
-        self.r_sup = (self.f_int - self.f_grav)[self.cons].copy()
         self.pf = np.zeros((2, n))  # N/m, the water's force on each particle (rows x, y)
         self.pfx, self.pfy = self.pf[0], self.pf[1]
         self.px, self.py = np.zeros(n), np.zeros(n)
-        # accumulated works [J/m]: internal (strain + damage), weight, damping, water, supports
-        self.w = np.zeros(5)
         self.substeps = np.array([np.inf, 0.0])  # fewest, most substeps in one SPH step
         self.vel[:] = v0
         self.acc[:] = self.motion.acceleration(0.0)
-        self._accelerations()
         self._kinematics()
         self.pdx.fill(0.0)
         self.pdy.fill(0.0)
 
+    # --- the stepper's state ----------------------------------------------------------------------------
+    @property
+    def u(self) -> np.ndarray:
+        return self.cd.u
+
+    @property
+    def v(self) -> np.ndarray:
+        return self.cd.v
+
+    @property
+    def elem(self) -> dict[str, np.ndarray]:
+        return self.cd.elem
+
+    @property
+    def w(self) -> np.ndarray:
+        """The works [J/m]: internal (strain + damage), weight, damping, water, supports
+        (:data:`ditchsim.structure.solver.W_INTERNAL` ...: the weight is the substeps' external load, the
+        water's the kicks')."""
+        return self.cd.w
+
     # --- helpers ----------------------------------------------------------------------------------------
-    def _impose(self, t: float) -> None:
-        vx, vy = self.motion.velocity(t)
-        self.vel_sup[:] = (vx, vy)
-        td = self.trans_dofs
-        self.v[td[0::2]] = vx
-        self.v[td[1::2]] = vy
-        self.v[self.rot_dofs] = 0.0
-
-    def _relative_velocity(self) -> np.ndarray:
-        """The nodal velocities less the supports' rigid motion (what mass damping damps: a guided body's
-        rigid motion is no vibration)."""
-        v = self.v.copy()
-        v[0::3] -= self.vel_sup[0]
-        v[1::3] -= self.vel_sup[1]
-        return v
-
-    def _accelerations(self) -> None:
-        a = self.minv * (self.f_grav - self.f_int - self.f_visc)
-        if self.damping > 0.0:
-            a -= self.damping * self._relative_velocity()
-        a[self.cons] = 0.0
-        self.a_int = a
-
     def _kinematics(self) -> None:
         """Particle positions and velocities from the nodes; the acceleration in the wall pressure is the
         supports' rigid one (module docstring: the elastic part, used explicitly, is unstable)."""
@@ -199,15 +189,6 @@ class FlexibleBody(Body):
         nodal_loads(self.u, fr.elements, fr.beta0, s.pe, s.pxi, s.pz, self.pfx, self.pfy, f)
         return f
 
-    def _water_kick(self, dt: float, f: np.ndarray) -> None:
-        """Half kick of the free dofs by the water's nodal loads; its work is the kinetic energy it adds,
-        exactly (a trapezoid over the step's displacement would miss the kick's own share)."""
-        fr = self.free
-        v0 = self.v[fr].copy()
-        self.v[fr] += 0.5 * dt * self.minv[fr] * f[fr]
-        with np.errstate(invalid="ignore", over="ignore"):  # a blown-up state: health() names it
-            self.w[3] += 0.5 * float(np.dot(self.mass[fr], self.v[fr] ** 2 - v0 ** 2))
-
     def check_substeps(self, dt: float) -> None:
         """Refuse (InputError, one line) a structure whose critical step would need more than MAX_SUBSTEPS
         substeps in the first SPH step ``dt``: a case that cannot run, named by its keys."""
@@ -221,12 +202,12 @@ class FlexibleBody(Body):
     # --- the Body interface -----------------------------------------------------------------------------
     def start(self, force: np.ndarray) -> None:
         self.f_water = self._water_loads()
-        self.r_sup[:] = (self.f_int - self.f_grav - self.f_water)[self.cons]
+        self.cd.set_reaction(self.f_water)
         self._kinematics()
 
     def begin_step(self, t: float, dt: float) -> None:
         self.u_step0 = self.u.copy()  # (used within the step only)
-        self._water_kick(dt, self.f_water)
+        self.cd.kick(dt, self.f_water)
         ns = int(math.ceil(dt / self.dt_sub_max - 1e-12))
         if ns > MAX_SUBSTEPS:
             raise SimulationError(f"t = {t:.6g} s: the structure needs {ns} substeps in one SPH step of "
@@ -234,34 +215,9 @@ class FlexibleBody(Body):
         self.substeps[0] = min(self.substeps[0], ns)
         self.substeps[1] = max(self.substeps[1], ns)
         h = dt / ns
-        fr, m, cons = self.frame, self.mass, self.cons
-        w = self.w
-        f_old = self.f_int.copy()
+        weight = self.f_grav
         for k in range(ns):
-            tk = t + k * h
-            v_old = self.v[cons].copy()
-            self.v += 0.5 * h * self.a_int
-            self._impose(tk + 0.5 * h)
-            du = h * self.v
-            self.u += du
-            fr.internal_forces(self.u, self.elem, self.f_int)
-            if self.damping > 0.0:
-                damp = self.damping * m * self._relative_velocity()
-                damp[cons] = 0.0
-                w[2] += float(np.dot(damp, du))
-            if self.beta > 0.0:  # with the mid-step velocity, explicit like the mass term
-                fr.viscous_forces(self.u, self.v, self.elem, self.beta, self.f_visc)
-                w[2] += float(np.dot(self.f_visc * self.free, du))
-            self._accelerations()
-            self.v += 0.5 * h * self.a_int
-            self._impose(tk + h)
-            w[0] += 0.5 * float(np.dot(f_old + self.f_int, du))
-            w[1] += float(np.dot(self.f_grav, du))
-            # supports: the force that makes their dofs follow the motion, m a + f_int - weight - water
-            r = m[cons] * (self.v[cons] - v_old) / h + self.f_int[cons] - self.f_grav[cons] - self.f_water[cons]
-            w[4] += 0.5 * float(np.dot(self.r_sup + r, du[cons]))  # trapezoid, as the internal work
-            self.r_sup[:] = r
-            f_old[:] = self.f_int
+            self.cd.step(t + k * h, h, lambda _t, _u: weight, self.f_water)
         x_old, y_old = self.px.copy(), self.py.copy()
         d0, d1 = self.motion.displacement(t), self.motion.displacement(t + dt)
         self.disp += (d1[0] - d0[0], d1[1] - d0[1])
@@ -273,11 +229,11 @@ class FlexibleBody(Body):
 
     def end_step(self, t: float, dt: float, force: np.ndarray) -> None:
         f_new = self._water_loads()
-        self._water_kick(dt, f_new)
+        self.cd.kick(dt, f_new)
         # on the held dofs the supports carry the water's load (their reaction takes it out again)
         du = self.u - self.u_step0
-        c = self.cons
-        self.w[3] += 0.5 * float(np.dot(self.f_water[c] + f_new[c], du[c]))
+        c = self.cd.cons
+        self.w[W_KICKS] += 0.5 * float(np.dot(self.f_water[c] + f_new[c], du[c]))
         self.f_water = f_new
         self.vel[:] = self.motion.velocity(t)
         self._kinematics()
@@ -295,7 +251,7 @@ class FlexibleBody(Body):
         works of its weight, damping, the water and the supports since t = 0."""
         el = float(self.elem["e_el"].sum())
         w_int, w_g, w_d, w_w, w_s = (float(x) for x in self.w)
-        return {"kinetic": 0.5 * float(np.dot(self.mass, self.v * self.v)), "strain": el,
+        return {"kinetic": self.cd.kinetic(), "strain": el,
                 "damage": w_int - el, "work_weight": w_g, "work_damping": w_d, "work_water": w_w,
                 "work_supports": w_s}
 
@@ -405,9 +361,10 @@ class FlexibleBody(Body):
     # --- checkpoints ------------------------------------------------------------------------------------
     def _parts(self) -> list[np.ndarray]:
         e = self.elem
-        return [self.disp, self.vel, self.acc, self.u, self.v, self.a_int, self.f_int, self.f_water,
-                e["hist"].ravel(), e["eroded"], e["e_el"], e["points"].ravel(), self.w, self.substeps,
-                self.vel_sup, self.r_sup]
+        cd = self.cd
+        return [self.disp, self.vel, self.acc, cd.u, cd.v, cd.a, cd.f_int, self.f_water,
+                e["hist"].ravel(), e["eroded"], e["e_el"], e["points"].ravel(), cd.w, self.substeps,
+                cd.v_rigid, cd.reaction]
 
     def state(self) -> np.ndarray:
         return np.concatenate([np.asarray(p, dtype=np.float64).ravel() for p in self._parts()])

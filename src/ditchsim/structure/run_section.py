@@ -131,7 +131,8 @@ def run_section(case) -> SectionRun:
     dofs = np.concatenate([3 * section.hinge_nodes, 3 * section.hinge_nodes + 1])
     nh = len(section.hinge_nodes)
     supports = Supports(prescribed_dofs=dofs,
-                        velocity=lambda t: np.concatenate([np.full(nh, vel[0]), np.full(nh, vel[1])]))
+                        velocity=lambda t: np.concatenate([np.full(nh, vel[0]), np.full(nh, vel[1])]),
+                        rigid_velocity=lambda t: np.array([vel[0], vel[1]], dtype=float))
     v0 = np.zeros(3 * frame.n_nodes)
     v0[0::3], v0[1::3] = vel[0], vel[1]
     opts = SolverOptions(t_end=t_end, dt_safety=st.dt_safety, damping=st.damping,

@@ -5,13 +5,21 @@ One step (Belytschko, Liu & Moran, *Nonlinear Finite Elements for Continua and S
     v_{n+1/2} = v_n + dt/2 a_n           (half kick; supports impose their velocity)
     u_{n+1}   = u_n + dt v_{n+1/2}       (drift)
     f_{n+1}   = f_ext(t_{n+1}, u_{n+1}) - f_int(u_{n+1})   (element loop, damage update)
-    a_{n+1}   = M^-1 f_{n+1} - c v_{n+1/2}                 (lumped mass, mass-proportional damping c)
+    a_{n+1}   = M^-1 (f_{n+1} - c M (v_{n+1/2} - v_rigid) - beta K v_{n+1/2})   (lumped mass; damping)
     v_{n+1}   = v_{n+1/2} + dt/2 a_{n+1}  (half kick)
+
+:class:`CentralDifference` holds the state and makes that step; :func:`run` drives it with loads given as
+functions of time (the one-way section under the theory's pressure), and
+:class:`ditchsim.coupling.flexible.FlexibleBody` subcycles it inside an SPH step, with the water's load
+applied as half kicks at the SPH step's ends. One stepper, so that both see the same damping, supports and
+energy account. Mass-proportional damping c acts on the velocity relative to the supports' rigid motion
+(``Supports.rigid_velocity``): a guided body's translation is no vibration.
 
 The step is a fraction ``dt_safety`` of the element critical step 2/omega_max. Energy bookkeeping
 (trapezoidal work increments): kinetic K, internal work W_int = elastic E_el + damage dissipation, external
-work W_ext, work of the support reactions W_sup (prescribed motion), damping loss W_damp; the balance
-K + W_int + W_damp - W_ext - W_sup stays near zero.
+work W_ext, work of the support reactions W_sup (prescribed motion), damping loss W_damp, and the work of
+loads applied outside the step as kicks (the water's, by the coupling); the balance
+K + W_int + W_damp - W_ext - W_kicks - W_sup stays near zero.
 """
 
 from __future__ import annotations
@@ -28,14 +36,18 @@ from ditchsim.structure.frame import Frame
 @dataclass
 class Supports:
     """Fixed degrees of freedom (indices into the 3 n_nodes vector, dof = 3 node + {0: x, 1: y, 2: theta})
-    and prescribed-velocity ones: ``prescribed_dofs`` with ``velocity(t) -> array`` [m/s or rad/s]."""
+    and prescribed-velocity ones: ``prescribed_dofs`` with ``velocity(t) -> array`` [m/s or rad/s].
+    ``rigid_velocity(t) -> (vx, vy)`` [m/s]: the translation the supports impose on the whole body (a guided
+    body's), which mass-proportional damping leaves alone; None: the supports hold still."""
 
     fixed: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     prescribed_dofs: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     velocity: Callable[[float], np.ndarray] | None = None
+    rigid_velocity: Callable[[float], np.ndarray] | None = None
 
     def all_dofs(self) -> np.ndarray:
-        return np.concatenate([np.asarray(self.fixed, np.int64), np.asarray(self.prescribed_dofs, np.int64)])
+        """The constrained dofs, sorted."""
+        return np.sort(np.concatenate([np.asarray(self.fixed, np.int64), np.asarray(self.prescribed_dofs, np.int64)]))
 
 
 @dataclass
@@ -159,6 +171,132 @@ class Result:
     n_steps: int
 
 
+#: the works a :class:`CentralDifference` accumulates [J per m span], indices into ``CentralDifference.w``
+W_INTERNAL, W_EXTERNAL, W_DAMPING, W_KICKS, W_SUPPORTS = range(5)
+
+
+def critical_step(frame: Frame, stiffness_damping: float) -> float:
+    """The central-difference critical step [s] of ``frame`` with stiffness-proportional damping of ratio
+    ``stiffness_damping`` at its highest mode: (2 / omega_max)(sqrt(1 + zeta^2) - zeta) (Hughes 1987,
+    sec. 9.3)."""
+    zeta = float(stiffness_damping)
+    return frame.stable_time_step() * (np.sqrt(1.0 + zeta * zeta) - zeta)
+
+
+class CentralDifference:
+    """The state of a Frame and one explicit central-difference step of it (module docstring).
+
+    Arrays, updated in place (a caller may kick ``v`` between steps, as the coupling does): ``u``, ``v``,
+    ``a`` (3 n_nodes), ``f_int``, ``f_ext`` (the loads of the last step), ``f_visc``, ``elem`` (the element
+    and point state), ``reaction`` (the supports' forces on the constrained dofs ``cons``), ``v_rigid``
+    (the supports' rigid velocity at the last step's middle) and ``w`` (the works, ``W_*``).
+    """
+
+    def __init__(self, frame: Frame, supports: Supports, f_ext0: np.ndarray, *, damping: float = 0.0,
+                 stiffness_damping: float = 0.0, u0: np.ndarray | None = None, v0: np.ndarray | None = None,
+                 f_kicks0: np.ndarray | None = None) -> None:
+        ndof = 3 * frame.n_nodes
+        self.frame = frame
+        self.supports = supports
+        self.mass = frame.mass
+        self.minv = 1.0 / frame.mass
+        self.damping = float(damping)
+        self.beta = 2.0 * float(stiffness_damping) / (2.0 / frame.stable_time_step())  # beta K, zeta at omega_max
+        self.fixed = np.asarray(supports.fixed, np.int64)
+        self.pres = np.asarray(supports.prescribed_dofs, np.int64)
+        self.cons = supports.all_dofs()
+        self.free = np.ones(ndof, dtype=bool)
+        self.free[self.cons] = False
+        self.u = np.zeros(ndof) if u0 is None else np.array(u0, float)
+        self.v = np.zeros(ndof) if v0 is None else np.array(v0, float)
+        self.elem = frame.new_state()
+        self.f_int = np.zeros(ndof)
+        self.f_visc = np.zeros(ndof)
+        self.v_rigid = np.zeros(2) if supports.rigid_velocity is None else np.array(supports.rigid_velocity(0.0), float)
+        self.w = np.zeros(5)
+        self.impose(self.v, 0.0)
+        frame.internal_forces(self.u, self.elem, self.f_int)
+        self.f_ext = np.array(f_ext0, float)
+        self.a = self.minv * (self.f_ext - self.f_int)
+        self.a[self.cons] = 0.0
+        self.reaction = np.zeros(len(self.cons))
+        self.set_reaction(f_kicks0)
+
+    def impose(self, vel: np.ndarray, t: float) -> None:
+        """The supports' velocities at time ``t`` into ``vel``."""
+        vel[self.fixed] = 0.0
+        if len(self.pres):
+            vel[self.pres] = self.supports.velocity(t)
+
+    def set_reaction(self, f_kicks: np.ndarray | None = None) -> None:
+        """The supports' forces at rest in the current state: f_int - f_ext - f_kicks on the held dofs."""
+        c = self.cons
+        r = self.f_int[c] - self.f_ext[c]
+        self.reaction[:] = r if f_kicks is None else r - f_kicks[c]
+
+    def kinetic(self) -> float:
+        return 0.5 * float(np.dot(self.mass, self.v * self.v))
+
+    def step(self, t: float, h: float, external: Callable[[float, np.ndarray], np.ndarray],
+             f_kicks: np.ndarray | None = None, t_new: float | None = None) -> None:
+        """One step from ``t`` to ``t_new`` (default ``t + h``; a caller counting steps gives n h). ``external(t,
+        u)``: the loads in the step (read, not kept); ``f_kicks``: loads the caller applies as kicks outside the
+        step (the water's), which the held dofs' supports carry: they enter the reaction, not the
+        acceleration."""
+        t1 = t + h if t_new is None else t_new
+        fr, m, cons = self.frame, self.mass, self.cons
+        v, u, w = self.v, self.u, self.w
+        v_cons_old = v[cons].copy()
+        v += 0.5 * h * self.a
+        self.impose(v, t + 0.5 * h)
+        du = h * v
+        u += du
+        f_old_int = self.f_int.copy()
+        f_old_ext = self.f_ext
+        fr.internal_forces(u, self.elem, self.f_int)
+        self.f_ext = np.asarray(external(t1, u), float)
+        a = self.minv * (self.f_ext - self.f_int)
+        if self.damping > 0.0:
+            # mass-proportional, on the free dofs' velocity relative to the supports' rigid motion
+            rel = v.copy()
+            if self.supports.rigid_velocity is not None:
+                self.v_rigid[:] = self.supports.rigid_velocity(t + 0.5 * h)
+                rel[0::3] -= self.v_rigid[0]
+                rel[1::3] -= self.v_rigid[1]
+            damp = self.damping * m * rel
+            damp[cons] = 0.0
+            a -= self.minv * damp
+            w[W_DAMPING] += float(np.dot(damp, du))
+        if self.beta > 0.0:
+            # stiffness-proportional damping with the mid-step velocity (explicit, like the mass term)
+            fr.viscous_forces(u, v, self.elem, self.beta, self.f_visc)
+            a -= self.minv * self.f_visc
+            w[W_DAMPING] += float(np.dot(self.f_visc, du))
+        a[cons] = 0.0
+        self.a = a
+        v += 0.5 * h * a
+        self.impose(v, t1)
+        # reaction at supports: the force the support adds so that the dof follows the imposed motion,
+        # m a_imposed + f_int + f_visc - f_ext (- the kicked loads), with a_imposed the mean over the step
+        r = m[cons] * (v[cons] - v_cons_old) / h + self.f_int[cons] + self.f_visc[cons] - self.f_ext[cons]
+        if f_kicks is not None:
+            r -= f_kicks[cons]
+        w[W_INTERNAL] += 0.5 * float(np.dot(f_old_int + self.f_int, du))
+        w[W_EXTERNAL] += 0.5 * float(np.dot(f_old_ext + self.f_ext, du))
+        w[W_SUPPORTS] += 0.5 * float(np.dot(self.reaction + r, du[cons]))
+        self.reaction[:] = r
+
+    def kick(self, dt: float, f: np.ndarray) -> None:
+        """Half kick of the free dofs by loads ``f`` applied outside the step, dt/2 M^-1 f; their work is the
+        kinetic energy it adds, exactly (a trapezoid over the step's displacement would miss the kick's own
+        share)."""
+        fr = self.free
+        v0 = self.v[fr].copy()
+        self.v[fr] += 0.5 * dt * self.minv[fr] * f[fr]
+        with np.errstate(invalid="ignore", over="ignore"):  # a blown-up state: the caller's check names it
+            self.w[W_KICKS] += 0.5 * float(np.dot(self.mass[fr], self.v[fr] ** 2 - v0 ** 2))
+
+
 def run(frame: Frame, options: SolverOptions, supports: Supports | None = None, loads: list | None = None,
         v0: np.ndarray | None = None, u0: np.ndarray | None = None,
         on_output: Callable[[State], None] | None = None) -> Result:
@@ -167,33 +305,14 @@ def run(frame: Frame, options: SolverOptions, supports: Supports | None = None, 
     supports = supports or Supports()
     loads = loads or []
     ndof = 3 * frame.n_nodes
-    zeta = options.stiffness_damping
-    omega_max = 2.0 / frame.stable_time_step()
-    beta = 2.0 * zeta / omega_max
-    crit = frame.stable_time_step() * (np.sqrt(1.0 + zeta * zeta) - zeta)
+    crit = critical_step(frame, options.stiffness_damping)
     dt = options.dt if options.dt is not None else options.dt_safety * crit
     if dt > crit:
         raise InputError(f"solver.dt = {dt:g} s exceeds the critical step {crit:g} s")
     n_steps = int(np.ceil(options.t_end / dt - 1e-9))
     dt = options.t_end / n_steps
     out_every = (max(1, int(round(options.output_interval / dt))) if options.output_interval else 100)
-    m = frame.mass
-    minv = 1.0 / m
-    c = options.damping
-    fixed = np.asarray(supports.fixed, np.int64)
-    pres = np.asarray(supports.prescribed_dofs, np.int64)
-    cons = supports.all_dofs()
-
-    u = np.zeros(ndof) if u0 is None else np.array(u0, float)
-    v = np.zeros(ndof) if v0 is None else np.array(v0, float)
-    elem = frame.new_state()
-    f_int = np.zeros(ndof)
-    f_visc = np.zeros(ndof)
-
-    def impose(vel: np.ndarray, t: float) -> None:
-        vel[fixed] = 0.0
-        if len(pres):
-            vel[pres] = supports.velocity(t)
+    eroded: list[np.ndarray | None] = [None]
 
     def external(t: float, uu: np.ndarray) -> np.ndarray:
         f = np.zeros(ndof)
@@ -201,31 +320,33 @@ def run(frame: Frame, options: SolverOptions, supports: Supports | None = None, 
             x = frame.current_positions(uu)
             for ld in loads:
                 if isinstance(ld, PressureLoad):
-                    ld.add_forces(frame, t, x, f, elem["eroded"])
+                    ld.add_forces(frame, t, x, f, eroded[0])
                 else:
                     np.add.at(f, np.asarray(ld.dofs), np.asarray(ld.force(t), float))
         return f
 
-    impose(v, 0.0)
-    frame.internal_forces(u, elem, f_int)
-    f_ext = external(0.0, u)
-    a = minv * (f_ext - f_int)
-    a[cons] = 0.0
-    reaction = f_int - f_ext
+    v_init = np.zeros(ndof) if v0 is None else np.array(v0, float)
+    u_init = np.zeros(ndof) if u0 is None else np.array(u0, float)
+    # the loads at t = 0 see the undamaged, unmoved structure (nothing is eroded yet)
+    eroded[0] = frame.new_state()["eroded"]
+    f_ext0 = external(0.0, u_init)
+    cd = CentralDifference(frame, supports, f_ext0, damping=options.damping,
+                           stiffness_damping=options.stiffness_damping, u0=u_init, v0=v_init)
+    eroded[0] = cd.elem["eroded"]
     energies = Energies()
-    w_int = w_ext = w_sup = w_damp = 0.0
-    state = State(0.0, u, v, elem, f_int)
+    state = State(0.0, cd.u, cd.v, cd.elem, cd.f_int)
 
     def record(t: float) -> None:
+        w = cd.w
         energies.time.append(t)
-        energies.kinetic.append(0.5 * float(np.dot(m, v * v)))
-        energies.internal_work.append(w_int)
-        el = float(elem["e_el"].sum())
+        energies.kinetic.append(cd.kinetic())
+        energies.internal_work.append(float(w[W_INTERNAL]))
+        el = float(cd.elem["e_el"].sum())
         energies.elastic.append(el)
-        energies.damage.append(w_int - el)
-        energies.external_work.append(w_ext)
-        energies.support_work.append(w_sup)
-        energies.damping_work.append(w_damp)
+        energies.damage.append(float(w[W_INTERNAL]) - el)
+        energies.external_work.append(float(w[W_EXTERNAL]))
+        energies.support_work.append(float(w[W_SUPPORTS]))
+        energies.damping_work.append(float(w[W_DAMPING]))
         state.t = t
         if on_output is not None:
             on_output(state)
@@ -233,42 +354,10 @@ def run(frame: Frame, options: SolverOptions, supports: Supports | None = None, 
     record(0.0)
     t = 0.0
     for n in range(1, n_steps + 1):
-        v_cons_old = v[cons].copy()
-        t_half = t + 0.5 * dt
-        v += 0.5 * dt * a
-        impose(v, t_half)
-        du = dt * v
-        u += du
+        cd.step(t, dt, external, t_new=n * dt)
         t = n * dt
-        f_old_int = f_int.copy()
-        f_old_ext = f_ext
-        r_old = reaction
-        frame.internal_forces(u, elem, f_int)
-        f_ext = external(t, u)
-        a = minv * (f_ext - f_int)
-        if c > 0.0:
-            # mass-proportional damping on the free dofs only (supports impose their own motion)
-            damp = c * m * v
-            damp[cons] = 0.0
-            a -= minv * damp
-            w_damp += float(np.dot(damp, du))
-        if beta > 0.0:
-            # stiffness-proportional damping with the mid-step velocity (explicit, like the mass term)
-            frame.viscous_forces(u, v, elem, beta, f_visc)
-            a -= minv * f_visc
-            w_damp += float(np.dot(f_visc, du))
-        a[cons] = 0.0
-        v += 0.5 * dt * a
-        impose(v, t)
-        # reaction at supports: the force the support adds so that the dof follows the imposed motion,
-        # m a_imposed + f_int + f_visc - f_ext, with a_imposed the mean acceleration over the step
-        reaction = np.zeros(ndof)
-        reaction[cons] = m[cons] * (v[cons] - v_cons_old) / dt + f_int[cons] + f_visc[cons] - f_ext[cons]
-        w_int += 0.5 * float(np.dot(f_old_int + f_int, du))
-        w_ext += 0.5 * float(np.dot(f_old_ext + f_ext, du))
-        w_sup += 0.5 * float(np.dot(r_old + reaction, du))
         state.step = n
-        if not np.isfinite(u).all():
+        if not np.isfinite(cd.u).all():
             raise SimulationError(f"structure solver: non-finite displacement at t = {t:.6g} s (step {n})")
         if n % out_every == 0 or n == n_steps:
             record(t)
