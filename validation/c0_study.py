@@ -237,7 +237,7 @@ def _markdown(path: Path, table, factors) -> None:
              "(x 1.1), so no echo of its walls reaches the body during the run; c0 = factor x the rule's "
              "expected speed (numerics.c0_factor). 'viscosity rule': the artificial viscosity at the rule's "
              "speed (fixed nu = alpha h c / 8 as c0 rises, the default); 'c0': Monaghan's alpha c0 (nu grows "
-             "with c0). +- is the fit's standard error (corrected for correlated noise); a change is marked * "
+             "with c0). +- is the fit's standard error (from the residuals' long-run variance); a change is marked * "
              "where it exceeds twice its standard error (root sum of squares of the two). C(M -> 0) is the "
              "least-squares line C = C_inf + a / factor through three factors.",
              "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]

@@ -36,8 +36,8 @@ def test_fit_recovers_an_exact_line_and_c_alpha_of_eq14():
 
 
 def test_fit_stderr_covers_the_true_slope_under_correlated_noise():
-    """For AR(1) noise (lag correlation 0.7, as between rows of forces.csv) the corrected standard error
-    covers the true slope in about 68 % of the realisations; the uncorrected one would in far fewer."""
+    """For AR(1) noise (lag correlation 0.7) the standard error covers the true slope in about 68 % of the
+    realisations; one that ignored the correlation would in far fewer."""
     rng = np.random.default_rng(7)
     y = np.linspace(0.02, 0.1, 400)
     hits = 0
@@ -50,6 +50,45 @@ def test_fit_stderr_covers_the_true_slope_under_correlated_noise():
         fit = an.fit_through_origin(y, 5e5 * y + 2e3 * e, 0.02, 0.1)
         hits += abs(fit.slope - 5e5) <= fit.stderr
     assert 0.55 < hits / trials < 0.85
+
+
+#: synthetic noises of known kind: AR polynomials 1 - a1 z - a2 z^2 (white; AR(1) with rho 0.8 and -0.5;
+#: narrow band: a resonance of period T rows and pole radius r, a1 = 2 r cos(2 pi / T), a2 = -r^2, the form
+#: of a tank's acoustic ringing sampled every 10 steps)
+def _ar2(period, r):
+    return [1.0, -2.0 * r * math.cos(2.0 * math.pi / period), r * r]
+
+
+NOISES = {"white": [1.0], "AR(1) 0.8": [1.0, -0.8], "AR(1) -0.5": [1.0, 0.5],
+          "narrow band T 12 r 0.9": _ar2(12, 0.9), "narrow band T 12 r 0.97": _ar2(12, 0.97),
+          "narrow band T 30 r 0.95": _ar2(30, 0.95), "narrow band T 6 r 0.9": _ar2(6, 0.9)}
+
+
+@pytest.mark.parametrize("kind", sorted(NOISES))
+def test_slope_stderr_matches_the_true_scatter_of_the_slope(kind):
+    """The standard error against the scatter of the fitted slope itself over 2,000 realisations of F = y +
+    noise on 70 rows (the 30 deg plate's window at dx 0.01 m): their ratio (rms of the estimate over the
+    true standard deviation) lies within 15 % of 1 for every kind. The Monte Carlo error of the ratio is
+    about 2 %, and the estimator's own small-sample bias (Berk 1974) a few per cent at 70 rows; the former
+    AR(1) inflation gave 2.8-4.8 on the narrow-band kinds, far outside."""
+    from scipy.signal import lfilter
+
+    rng = np.random.default_rng(11)
+    y = np.linspace(0.032, 0.1, 70)
+    e = lfilter([1.0], NOISES[kind], rng.standard_normal((2000, y.size + 400)), axis=1)[:, 400:]
+    f = y + 0.05 * e
+    k = f @ y / (y @ y)
+    se = np.array([an.fit_through_origin(y, fi, y[0], y[-1]).stderr for fi in f])
+    assert math.sqrt(float(np.mean(se ** 2))) / float(np.std(k)) == pytest.approx(1.0, abs=0.15)
+
+
+def test_slope_stderr_limits():
+    """No noise: zero; white noise on few rows (no autoregression fitted): the textbook s^2 / sum y^2."""
+    y = np.linspace(0.01, 0.05, 5)
+    assert an.slope_stderr(y, np.zeros(5)) == 0.0
+    e = np.array([1.0, -2.0, 0.5, 1.5, -1.0])
+    ec = e - e.mean()
+    assert an.slope_stderr(y, e) == pytest.approx(math.sqrt(np.dot(ec, ec) / 4 / np.dot(y, y)), rel=1e-12)
 
 
 def test_fit_refuses_an_empty_window():

@@ -36,6 +36,7 @@ from ditchsim.reproduce.runner import Outcome
 from ditchsim.reproduce.studies import (
     PAPER_C_ROUNDING,
     STUDY_FUNCTIONS,
+    Biases,
     Budget,
     Context,
     Section,
@@ -123,6 +124,11 @@ def _unit(case) -> float:
 def test_budget_is_the_root_sum_of_squares_and_needs_the_biases():
     b = Budget(0.8, 0.01, 0.02, PAPER_C_ROUNDING, -0.05, 0.01)
     assert b.domain == pytest.approx(0.04) and b.c0 == pytest.approx(0.008)
+    # a bias known to +- its standard error counts as its root mean square: a change of 0 +- 3 % as 3 %
+    noisy = Budget(0.8, 0.01, 0.02, PAPER_C_ROUNDING, 0.0, 0.04, 0.03, 0.03)
+    assert noisy.domain == pytest.approx(0.8 * 0.03) and noisy.c0 == pytest.approx(0.8 * 0.05)
+    assert Biases.resolved(0.061, 0.03) == "yes" and Biases.resolved(-0.059, 0.03) == "no"
+    assert Biases.resolved(math.nan, 0.03) == "n/a"
     assert b.combined == pytest.approx(math.sqrt(0.01 ** 2 + 0.02 ** 2 + 0.0125 ** 2 + 0.04 ** 2 + 0.008 ** 2))
     assert verdict(2.0 * b.combined, b) == "agrees"
     assert verdict(2.01 * b.combined, b) == "disagrees"
@@ -170,9 +176,11 @@ def _fine_plates(mode=QUICK) -> list[float]:
 
 
 def _budget(m, a: float, domain: float, c0: float) -> float:
+    """The root sum of squares the verdict counts, each bias as sqrt(change^2 + its standard error^2)."""
     key = f"c_alpha_{a:g}"
     c = m[key]
-    terms = [m[f"{key}_stderr"], PAPER_C_ROUNDING, domain * c, c0 * c]
+    terms = [m[f"{key}_stderr"], PAPER_C_ROUNDING, math.hypot(domain, m["domain_bias_stderr"]) * c,
+             math.hypot(c0, m["c0_bias_stderr"]) * c]
     if math.isfinite(m[f"{key}_resolution"]):
         terms.append(m[f"{key}_resolution"])
     return math.sqrt(sum(t * t for t in terms))
@@ -199,13 +207,20 @@ def test_calpha_recovers_the_built_in_coefficients_and_agrees_with_the_paper(tmp
     assert m["c_alpha_30_resolution"] == pytest.approx(0.02 * 0.65, abs=3.0 * math.sqrt(2.0) * m["c_alpha_30_stderr"])
     for a in QUICK.angles:  # the others are not in the ladder: left out of their budgets
         assert math.isfinite(m[f"c_alpha_{a:g}_resolution"]) == (a in _fine_plates()), a
+    # the biases' standard errors: the two runs' relative standard errors in quadrature (the check runs have
+    # the same relative noise as the study's, so sqrt(2) x its own to first order)
     c = m["c_alpha_30"]
+    rel = m["c_alpha_30_stderr"] / c
+    assert m["domain_bias_stderr"] == pytest.approx(0.95 * math.sqrt(2.0) * rel, rel=0.1)
+    assert m["c0_bias_stderr"] == pytest.approx(1.01 * math.sqrt(2.0) * rel, rel=0.1)
+    sd2, sc2 = m["domain_bias_stderr"] ** 2, m["c0_bias_stderr"] ** 2
     assert m["c_alpha_30_budget"] == pytest.approx(math.sqrt(
         m["c_alpha_30_stderr"] ** 2 + m["c_alpha_30_resolution"] ** 2 + PAPER_C_ROUNDING ** 2
-        + (0.05 * c) ** 2 + (0.01 * c) ** 2), rel=1e-6)
+        + (0.05 ** 2 + sd2) * c ** 2 + (0.01 ** 2 + sc2) * c ** 2), rel=1e-6)
     c20 = m["c_alpha_20"]
     assert m["c_alpha_20_budget"] == pytest.approx(math.sqrt(
-        m["c_alpha_20_stderr"] ** 2 + PAPER_C_ROUNDING ** 2 + (0.05 * c20) ** 2 + (0.01 * c20) ** 2), rel=1e-6)
+        m["c_alpha_20_stderr"] ** 2 + PAPER_C_ROUNDING ** 2 + (0.05 ** 2 + sd2) * c20 ** 2
+        + (0.01 ** 2 + sc2) * c20 ** 2), rel=1e-6)
     # the log law of Eq. 10's form through values that follow Eq. 10 (and Table 1 at its angles)
     assert m["log_b"] == pytest.approx(-0.206, abs=0.03)
     text = "\n".join(sec.lines)
@@ -505,7 +520,11 @@ def test_resolution_recovers_the_changes_built_into_the_ladder_and_the_checks(tm
     # the biases of the 30 deg plate (root sum of squares 0.081) are the larger (15 deg: 0.063)
     assert max(BIAS_ANGLES, key=lambda a: math.hypot(*(r - 1.0 for r in _CHECKS[f"plate{a:g}"]))) == 30.0
     assert "are those of the 30 deg plate" in text and "(for the 30 deg plate)" in text
-    assert "domain bias (8.0 %)" in text and "sound-speed bias (1.0 %)" in text
+    # noiseless laws: the changes are exact, their standard errors zero, and every change is resolved
+    assert "domain bias (8.0 % +- 0.0 %)" in text and "sound-speed bias (1.0 % +- 0.0 %)" in text
+    for name in _CHECKS:
+        assert m[f"confinement_{name}_stderr"] == pytest.approx(0.0, abs=1e-9), name
+    assert "| no |" not in text and "| yes |" in text
 
 
 def test_resolution_order_and_extrapolation_on_a_three_spacing_ladder(tmp_path):

@@ -16,7 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["LinearFit", "added_mass_from_impulse", "c_alpha_from_slope", "circle_shares", "fit_c_alpha", "fit_log_law",
-           "fit_through_origin", "linear_window", "relative_difference", "richardson", "slope_unit"]
+           "fit_through_origin", "linear_window", "relative_difference", "richardson", "slope_stderr",
+           "slope_unit"]
 
 #: the window ends before Wagner's spray root reaches this fraction of the plate
 EDGE_MARGIN = 0.8
@@ -48,8 +49,9 @@ def linear_window(alpha: float, length: float, y_end: float, dx: float) -> tuple
 class LinearFit:
     """Least-squares F = k y through the origin over a depth window.
 
-    ``slope`` [N/m per m]; ``stderr``: its standard error with the residuals' lag-1 autocorrelation taken
-    into account (rows of forces.csv are 10 steps apart and their noise is correlated); ``window_spread``:
+    ``slope`` [N/m per m]; ``stderr``: its standard error from the residuals' long-run variance
+    (:func:`slope_stderr`: rows of forces.csv are 10 steps apart and their noise is correlated, and it
+    oscillates, the acoustic ringing of the tank); ``window_spread``:
     half the difference between the slopes fitted on the two halves of the window (how linear the curve
     is); ``n`` rows in the window; ``rms_rel``: RMS residual over the mean fitted force.
     """
@@ -73,6 +75,51 @@ def _slope(y: np.ndarray, f: np.ndarray) -> float:
     return float(np.dot(y, f)) / den if den > 0.0 else math.nan
 
 
+#: the order of the autoregression that estimates a residual's long-run variance (:func:`slope_stderr`),
+#: at most; fewer rows than ``AR_ROWS_PER_ORDER`` per order lower it
+AR_ORDER = 4
+AR_ROWS_PER_ORDER = 6
+
+
+def slope_stderr(y, residual, order: int = AR_ORDER) -> float:
+    """Standard error [force / depth] of the least-squares slope k of F = k y from the residuals
+    e = F - k y, noise correlated from row to row.
+
+    Var(k) = sum_ij y_i y_j gamma(i - j) / (sum y^2)^2, with gamma the residual's autocovariance; for a
+    regressor y that varies slowly over the noise's correlation length this is S / sum y^2, S the
+    residual's long-run variance (its spectral density at zero frequency, times 2 pi). S is estimated by an
+    autoregression of order p fitted by Yule-Walker (Berk 1974, Ann. Statist. 2, 489-502): S = s_p^2 /
+    (1 - a_1 - ... - a_p)^2, s_p^2 the innovation variance. Yule-Walker's estimate is always stationary,
+    so the denominator is positive. p = ``order`` (4) when the window holds 6 rows per order, fewer
+    otherwise (p = 0, white noise, below 6 rows).
+
+    Why an AR(4) and not the AR(1) inflation sqrt((1 + r1) / (1 - r1)): the ringing of a slamming force
+    is narrow-band; its autocorrelation turns negative within a period, which an AR(1) cannot follow. On
+    synthetic noise of known kind (tests/post/test_fits.py) the AR(1) inflation overstates narrow-band
+    noise 3-5 times while an AR(4) stays within about 15 % of the true scatter for white, AR(1) and
+    narrow-band noise alike.
+    """
+    y = np.asarray(y, dtype=float)
+    e = np.asarray(residual, dtype=float)
+    n = int(e.size)
+    yy = float(np.dot(y, y))
+    if n < 2 or yy <= 0.0:
+        return math.nan
+    e = e - e.mean()
+    r0 = float(np.dot(e, e)) / n
+    if r0 <= 0.0:
+        return 0.0
+    p = max(0, min(int(order), n // AR_ROWS_PER_ORDER))
+    if p == 0:
+        return math.sqrt(r0 * n / (n - 1) / yy)
+    from scipy.linalg import solve_toeplitz
+
+    r = np.array([r0] + [float(np.dot(e[j:], e[:n - j])) / n for j in range(1, p + 1)])
+    a = solve_toeplitz(r[:p], r[1:])
+    s2 = max(r0 - float(np.dot(a, r[1:])), 0.0) * n / (n - 1 - p)
+    return math.sqrt(s2 / (1.0 - float(a.sum())) ** 2 / yy)
+
+
 def fit_through_origin(depth, force, y_lo: float, y_hi: float) -> LinearFit:
     """Fit F = k y over y_lo <= y <= y_hi (see :class:`LinearFit`). Needs at least 4 rows in the window."""
     y = np.asarray(depth, dtype=float)
@@ -84,15 +131,7 @@ def fit_through_origin(depth, force, y_lo: float, y_hi: float) -> LinearFit:
         raise ValueError(f"only {n} rows between depths {y_lo:.4g} and {y_hi:.4g} m: too few to fit")
     k = _slope(y, f)
     e = f - k * y
-    s2 = float(np.dot(e, e)) / (n - 1)
-    r1 = 0.0
-    if n > 4 and float(np.dot(e, e)) > 0.0:
-        ec = e - e.mean()
-        den = float(np.dot(ec, ec))
-        r1 = float(np.dot(ec[1:], ec[:-1])) / den if den > 0.0 else 0.0
-    r1 = min(max(r1, 0.0), 0.99)
-    inflate = math.sqrt((1.0 + r1) / (1.0 - r1))  # n / n_eff for AR(1) noise
-    stderr = math.sqrt(s2 / float(np.dot(y, y))) * inflate
+    stderr = slope_stderr(y, e)
     mid = 0.5 * (y_lo + y_hi)
     lo, hi = y <= mid, y > mid
     spread = 0.5 * abs(_slope(y[hi], f[hi]) - _slope(y[lo], f[lo])) if lo.sum() >= 2 and hi.sum() >= 2 else 0.0

@@ -16,7 +16,10 @@ from ditchsim.reproduce.studies.common import VERDICT_K, Context, _f, _finite, q
 @dataclass(frozen=True)
 class Biases:
     """Relative biases of a quantity measured on one body: the value in the larger domain, and with twice
-    the sound speed, over the value in the study's set-up, minus 1 (signed; NaN: not measured)."""
+    the sound speed, over the value in the study's set-up, minus 1 (signed; NaN: not measured).
+
+    ``domain_se``, ``c0_se``: their standard errors, from the two fits' (the runs' noise is independent):
+    a change is resolved only where it exceeds ``VERDICT_K`` of them (:meth:`resolved`)."""
 
     domain: float
     c0: float
@@ -29,6 +32,15 @@ class Biases:
     c0_check: float = math.nan
     factor_here: float = math.nan  # numerics.c0_factor of the study's run and of the check
     factor_check: float = math.nan
+    domain_se: float = math.nan
+    c0_se: float = math.nan
+
+    @staticmethod
+    def resolved(change: float, se: float) -> str:
+        """'yes' when |change| exceeds VERDICT_K standard errors, 'no' when not, 'n/a' when unknown."""
+        if not _finite(change, se):
+            return "n/a"
+        return "yes" if abs(change) > VERDICT_K * se else "no"
 
     @property
     def c0_change(self) -> str:
@@ -45,15 +57,25 @@ def _ratio_change(a: float, b: float) -> float:
     return b / a - 1.0 if _finite(a, b) and a != 0.0 else math.nan
 
 
+def ratio_change_se(a: tuple[float, float], b: tuple[float, float]) -> float:
+    """Standard error of b / a - 1 from the values' own, (value, standard error) each, independent."""
+    (qa, sa), (qb, sb) = a, b
+    if not _finite(qa, sa, qb, sb) or qa == 0.0 or qb == 0.0:
+        return math.nan
+    return abs(qb / qa) * math.hypot(sa / qa, sb / qb)
+
+
 def measured_biases(ctx: Context, make: Callable[[bool], RunSpec]) -> Biases:
     """The domain and sound-speed biases of the quantity of :func:`quantity` for the body of
     ``make(big)`` (the study's run for ``big=False``, the larger domain's for ``big=True``)."""
     specs = (make(False), make(True), c0_check_spec(make(False)))
     runs = [ctx.optional(s) for s in specs]
-    q = [quantity(r)[0] for r in runs]
+    qs = [quantity(r) for r in runs]
+    q = [v for v, _ in qs]
     return Biases(_ratio_change(q[0], q[1]), _ratio_change(q[0], q[2]), q[0], q[1], q[2], specs,
                   tuple(s for s, r in zip(specs, runs, strict=True) if r is None), _c0(runs[0]), _c0(runs[2]),
-                  *(float(r.case.numerics.c0_factor) if r is not None else math.nan for r in (runs[0], runs[2])))
+                  *(float(r.case.numerics.c0_factor) if r is not None else math.nan for r in (runs[0], runs[2])),
+                  ratio_change_se(qs[0], qs[1]), ratio_change_se(qs[0], qs[2]))
 
 
 def _c0(run: RunData | None) -> float:
@@ -67,12 +89,15 @@ class Budget:
     """The uncertainty a verdict against the paper counts, every term an absolute 1-sigma uncertainty of
     the quantity, combined as a root sum of squares:
 
-    * ``stderr``: the fitted slope's standard error, corrected for correlated noise (``LinearFit.stderr``);
+    * ``stderr``: the fitted slope's standard error, from the residuals' long-run variance
+      (``LinearFit.stderr``);
     * ``resolution``: the change to the other spacing of the resolution ladder (NaN: not in the ladder;
       then left out, and the table says so);
     * ``rounding``: the paper's rounding of its coefficient;
-    * ``domain``, ``c0``: the measured relative biases (:class:`Biases`) times |value| (NaN: not
-      measured; then no verdict).
+    * ``domain``, ``c0``: the measured relative biases (:class:`Biases`) times |value|, each as its root
+      mean square given its measurement d +- s, sqrt(d^2 + s^2) (``domain_se_rel``, ``c0_se_rel``: s; 0
+      when not given): a change measured between two noisy runs is known only to its standard error, and
+      one the noise hides (|d| < 2 s) still counts by s (NaN: not measured; then no verdict).
 
     The spread between the two halves of the fit window is a measure of linearity, printed beside it,
     and is not part of the budget.
@@ -84,18 +109,20 @@ class Budget:
     rounding: float
     domain_rel: float
     c0_rel: float
+    domain_se_rel: float = 0.0
+    c0_se_rel: float = 0.0
 
     @property
     def domain(self) -> float:
-        return abs(self.domain_rel) * abs(self.value)
+        return math.hypot(self.domain_rel, self.domain_se_rel) * abs(self.value)
 
     @property
     def c0(self) -> float:
-        return abs(self.c0_rel) * abs(self.value)
+        return math.hypot(self.c0_rel, self.c0_se_rel) * abs(self.value)
 
     @property
     def biases_measured(self) -> bool:
-        return _finite(self.domain_rel, self.c0_rel)
+        return _finite(self.domain_rel, self.c0_rel, self.domain_se_rel, self.c0_se_rel)
 
     @property
     def combined(self) -> float:

@@ -46,10 +46,16 @@ def plate_biases(ctx: Context) -> tuple[float, Biases]:
 def _bias_lines(ctx: Context, b: Biases, what: str, applied: str) -> list[str]:
     """What the report says about the measured biases ``b`` of ``what`` (or why they are unmeasured)."""
     if b.measured:
+        noise = [name for name, d, se in (("domain", b.domain, b.domain_se), ("sound-speed", b.c0, b.c0_se))
+                 if b.resolved(d, se) == "no"]
+        hidden = (f" The {' and the '.join(noise)} change{'s lie' if len(noise) > 1 else ' lies'} within "
+                  f"{VERDICT_K:g} standard errors of zero: the runs' noise hides {'them' if len(noise) > 1 else 'it'}, "
+                  f"and the budget counts each bias as sqrt(change^2 + standard error^2).") if noise else ""
         return [f"Biases, measured on {what}: in the larger domain ({', '.join(ctx.mode.big_domain)}, run "
                 f"`{b.runs[1].dirname}`) the value is {b.larger_domain:.3f} against {b.here:.3f} (domain bias "
-                f"{_upct(abs(b.domain))}); in the sound-speed check (run `{b.runs[2].dirname}`: "
-                f"{b.c0_change}) {b.double_c0:.3f} (sound-speed bias {_upct(abs(b.c0))}). {applied}", ""]
+                f"{_upct(abs(b.domain))} +- {_upct(b.domain_se)}); in the sound-speed check (run "
+                f"`{b.runs[2].dirname}`: {b.c0_change}) {b.double_c0:.3f} (sound-speed bias {_upct(abs(b.c0))} "
+                f"+- {_upct(b.c0_se)}). {applied}{hidden}", ""]
     need = sorted({st for spec in b.missing for st in _runs_of(ctx.mode, spec)})
     how = f" (they are runs of `--only {','.join(need)}`)" if need else ""
     return [f"**The domain and sound-speed biases are not measured**: the runs "
@@ -81,7 +87,8 @@ def analyse(ctx: Context, sec: Section) -> None:
         eq10 = float(c_alpha_fit(a))
         ref = paper if _finite(paper) else eq10
         diff = ci - ref
-        bud = Budget(float(ci), float(sei), float(resi), PAPER_C_ROUNDING, bias.domain, bias.c0)
+        bud = Budget(float(ci), float(sei), float(resi), PAPER_C_ROUNDING, bias.domain, bias.c0, bias.domain_se,
+                     bias.c0_se)
         v = verdict(diff, bud) if _finite(ci) else r.reason
         key = f"c_alpha_{a:g}"
         sec.verdicts[key] = v
@@ -99,7 +106,8 @@ def analyse(ctx: Context, sec: Section) -> None:
         sec.metrics.update({key: float(ci), f"{key}_stderr": float(sei), f"{key}_spread": float(r.c_spread),
                             f"{key}_resolution": float(resi), f"{key}_budget": bud.combined,
                             f"{key}_diff": float(diff)})
-    sec.metrics.update(log_a=a_fit, log_b=b_fit, domain_bias=bias.domain, c0_bias=bias.c0)
+    sec.metrics.update(log_a=a_fit, log_b=b_fit, domain_bias=bias.domain, c0_bias=bias.c0,
+                       domain_bias_stderr=bias.domain_se, c0_bias_stderr=bias.c0_se)
     if _finite(bias.larger_domain):
         sec.metrics[f"c_alpha_{a_bias:g}_larger_domain"] = bias.larger_domain
     p = ctx.csv("calpha")
@@ -113,8 +121,9 @@ def analyse(ctx: Context, sec: Section) -> None:
                         f"ours: SPH, dx = {ctx.mode.dx:g} m (error bars: {measured})")
     sec.figures.append(fig)
     sec.add("C_alpha is the least-squares slope of F = k y over the linear range of each vertical entry, "
-            "divided by (pi/2)^2 rho V^2 cot^2(alpha) (Eq. 11); +- is the slope's standard error (corrected "
-            "for correlated noise). 'half-window spread' is half the difference between the slopes fitted on "
+            "divided by (pi/2)^2 rho V^2 cot^2(alpha) (Eq. 11); +- is the slope's standard error (from the "
+            "residuals' long-run variance, an AR(4) fit: the noise is correlated from row to row, and "
+            "oscillates). 'half-window spread' is half the difference between the slopes fitted on "
             "the two halves of the window, a measure of how linear the force is: it is printed, and it is not "
             "part of the verdict.", "")
     sec.add(*_table(["alpha [deg]", "C_alpha, our SPH", "paper, Table 1", "paper, Eq. 10",
@@ -128,7 +137,7 @@ def analyse(ctx: Context, sec: Section) -> None:
             f"angle): 'agrees' when the difference is at most {VERDICT_K:g} x the combined uncertainty, the root "
             f"sum of squares of the standard error, the change to the other spacing of the resolution ladder, "
             f"the paper's rounding (its values are multiples of 0.5/20: +-{PAPER_C_ROUNDING}) and the domain and "
-            f"sound-speed biases above, each times |C_alpha|."
+            f"sound-speed biases above, each as sqrt(change^2 + its standard error^2) times |C_alpha|."
             + (f" The ladder has no runs at {', '.join(no_ladder)} deg: their budgets lack the resolution term."
                if no_ladder else ""), "")
     sec.add(*_table(["alpha [deg]", "standard error", "resolution", "paper's rounding", "domain bias",

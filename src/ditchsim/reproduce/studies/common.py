@@ -132,7 +132,7 @@ class PlateResult:
     window: tuple[float, float]
     fit: an.LinearFit | None
     c_alpha: float  # C_alpha of Eq. 11 / Eq. 14 (plates); k-factor for wedges elsewhere
-    c_unc: float  # its standard error: the slope's, corrected for correlated noise (LinearFit.stderr)
+    c_unc: float  # its standard error: the slope's, from the residuals' long-run variance (LinearFit.stderr)
     c_spread: float  # half the difference of the slopes on the two halves of the window, in C_alpha
     eq10_mean: float  # mean relative difference from Eq. 14 with Eq. 10's C_alpha
     eq10_lsq: float

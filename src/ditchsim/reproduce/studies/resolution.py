@@ -20,9 +20,24 @@ from ditchsim.reproduce.plan import (
     table2_spec,
     wedge_spec,
 )
-from ditchsim.reproduce.studies.budget import measured_biases
+from ditchsim.reproduce.studies.budget import Biases, measured_biases, ratio_change_se
 from ditchsim.reproduce.studies.calpha import plate_biases
-from ditchsim.reproduce.studies.common import Context, Section, _f, _finite, _pct, _table, _upct, quantity
+from ditchsim.reproduce.studies.common import (
+    VERDICT_K,
+    Context,
+    Section,
+    _f,
+    _finite,
+    _pct,
+    _table,
+    _upct,
+    quantity,
+)
+
+
+def _pm_pct(change: float, se: float) -> str:
+    """A signed relative change +- its standard error, in per cent."""
+    return f"{_pct(change)} +- {_upct(se)}" if _finite(change, se) else _pct(change)
 
 
 def _domain_text(run: RunData | None, fallback: Sequence[str]) -> str:
@@ -69,14 +84,21 @@ def analyse(ctx: Context, sec: Section) -> None:
             ctx.data(sp, sec)  # records why it is missing
         sec.metrics[f"confinement_{metric}"] = b.domain
         sec.metrics[f"c0x2_{metric}"] = b.c0
-        conf_rows.append([label, _f(b.here), _f(b.larger_domain), _pct(b.domain)])
+        sec.metrics[f"confinement_{metric}_stderr"] = b.domain_se
+        sec.metrics[f"c0x2_{metric}_stderr"] = b.c0_se
+        conf_rows.append([label, _f(b.here), _f(b.larger_domain), _pm_pct(b.domain, b.domain_se),
+                          b.resolved(b.domain, b.domain_se)])
         mach_rows.append([label, _f(b.c0_here, ".0f"), _f(b.c0_check, ".0f"), _f(b.here), _f(b.double_c0),
-                          _pct(b.c0)])
+                          _pm_pct(b.c0, b.c0_se), b.resolved(b.c0, b.c0_se)])
     travel = [ctx.optional(table2_spec(1, m, big=big)) for big in (False, True)]
-    tq = [quantity(r)[0] for r in travel]
+    tqs = [quantity(r) for r in travel]
+    tq = [v for v, _ in tqs]
     t_change = tq[1] / tq[0] - 1.0 if _finite(*tq) and tq[0] != 0.0 else math.nan
+    t_se = ratio_change_se(*tqs)
     sec.metrics["confinement_plate30_vx55_vy20"] = t_change
-    conf_rows.append(["plate 30 deg at 55/20 m/s, effective C_alpha", _f(tq[0]), _f(tq[1]), _pct(t_change)])
+    sec.metrics["confinement_plate30_vx55_vy20_stderr"] = t_se
+    conf_rows.append(["plate 30 deg at 55/20 m/s, effective C_alpha", _f(tq[0]), _f(tq[1]), _pm_pct(t_change, t_se),
+                      Biases.resolved(t_change, t_se)])
     for big, r in zip((False, True), travel, strict=True):
         if r is None:
             ctx.data(table2_spec(1, m, big=big), sec)  # records why it is missing
@@ -107,13 +129,16 @@ def analyse(ctx: Context, sec: Section) -> None:
     sec.add(f"**Confinement.** The same bodies in a larger domain, both at dx = {m.dx:g} m. Domain of the "
             f"studies above: {_domain_text(plate_here, m.domain)}; larger domain: "
             f"{_domain_text(plate_big, m.big_domain)} (for the {a_b:g} deg plate).", "")
-    sec.add(*_table(["quantity", "domain of the studies", "larger domain", "change"], conf_rows))
+    sec.add("'change' +- its standard error, from the two fits' (the runs' noise independent); 'resolved': "
+            f"the change exceeds {VERDICT_K:g} standard errors.", "")
+    sec.add(*_table(["quantity", "domain of the studies", "larger domain", "change", "resolved"], conf_rows))
     sec.add(f"**Sound speed.** The same bodies in the same domain at dx = {m.dx:g} m in the sound-speed check "
             f"({a_b:g} deg plate: {bias.c0_change}; the c0 as the runs' summary.json report it):", "")
     sec.add(*_table(["quantity", "c0 of the study [m/s]", "c0 of the check [m/s]", "value, study",
-                     "value, check", "change"], mach_rows))
+                     "value, check", "change", "resolved"], mach_rows))
     if bias.measured:
         angles = " and ".join(f"{a:g}" for a in plan.BIAS_ANGLES)
         sec.add(f"The larger biases of the plates at {angles} deg are those "
-                f"of the {a_b:g} deg plate: as magnitudes, the domain bias ({_upct(abs(bias.domain))}) and the "
-                f"sound-speed bias ({_upct(abs(bias.c0))}) in the budget of the C_alpha verdicts.", "")
+                f"of the {a_b:g} deg plate: the domain bias ({_upct(abs(bias.domain))} +- "
+                f"{_upct(bias.domain_se)}) and the sound-speed bias ({_upct(abs(bias.c0))} +- {_upct(bias.c0_se)}), "
+                f"each as sqrt(change^2 + standard error^2), in the budget of the C_alpha verdicts.", "")
