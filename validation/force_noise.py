@@ -4,8 +4,8 @@ Run by hand (not by the test suite), one simulation after another:
 
     nice -n 10 .venv/bin/python validation/force_noise.py            # every run, the table, the figure
     nice -n 10 .venv/bin/python validation/force_noise.py --reuse    # reuse the runs in runs/force_noise/
-    .venv/bin/python validation/force_noise.py --study realisations --c0-factors 10,20 \
-        --md docs/force-noise/realisations.md                     # studies 4-5
+    .venv/bin/python validation/force_noise.py --study realisations --c0-factors 10,20 --remedies shifting \
+        --md docs/force-noise/realisations.md                     # studies 4-5 (~2 h on 2 cores)
 
 Every run goes through the Simulation API and records (t, depth, Fy) at every step. Over the linear range of
 :func:`ditchsim.post.fits.linear_window` it measures, with :func:`ditchsim.post.noise.force_noise`:
@@ -34,15 +34,22 @@ The studies:
    but it changes the noise's phase: the spread of the fitted C_alpha over the seeds is how far one run's
    value moves by its noise alone, to set beside the standard error the reproduction's fit gives one run.
    The mean of the seeds' curves splits the residual into a part common to all seeds and a random part.
-   Beside the fit's standard error (AR(1) inflation, :func:`ditchsim.post.fits.fit_through_origin`) it
-   prints one from an AR(4) estimate of the residuals' long-run variance, and checks both on synthetic noise
-   of known kind (white, AR(1), narrow band), where the true scatter of the slope is known. With
+   Beside the fit's standard error (:func:`ditchsim.post.fits.slope_stderr`: an AR(4) estimate of the
+   residuals' long-run variance) it prints the AR(1) inflation the fit used before (``ar1_stderr``), and
+   checks both on synthetic noise of known kind (white, AR(1), narrow band), where the true scatter of the
+   slope is known. With
    ``--c0-factors 10,20`` the same seeds also run at twice the rule's c0 (in 3 m of water, so that no wall's
    echo returns within the run) and the two means are compared: the sound speed's effect with the noise of
-   one run averaged out;
+   one run averaged out. With ``--remedies shifting`` the same seeds run with particle shifting (delta+-SPH
+   with the default density diffusion): how much it narrows one run's scatter, and how far it moves the
+   mean (a remedy that moves the mean is not a remedy of the noise alone);
 5. where on the face (the same runs): the body particles' vertical force summed in ``FACE_BINS`` bins along
    the lower face from the keel, and each bin's share of the mean force and of the residual about a smooth
-   curve, beside the path of Wagner's spray root, (pi/2) y / sin(alpha) from the keel, over the window.
+   curve, beside the path of Wagner's spray root, (pi/2) y / sin(alpha) from the keel, over the window;
+6. the remedy against an independent reference (with ``--remedies``): the 30 deg wedge at 10 m/s in open
+   water, ``WEDGE_SEEDS`` seeds without and with each remedy, beside the similarity solution's force. The
+   plate's C_alpha has no reference but the paper's own SPH; the wedge's says whether a remedy that moves
+   the mean corrects it or biases it.
 
 Columns of the table: ``noise`` and ``noise q`` [%] as above; ``period``: the periodogram's highest peak;
 ``median period``: the period splitting the residual's power in halves (robust when, as here, the noise is
@@ -95,6 +102,11 @@ ENSEMBLE_CASE = "plate30"
 ENSEMBLE_DX = 0.01
 ENSEMBLE_PERTURB = 0.05  # x dx
 REALIZATIONS = 10
+#: study 6: the remedy against an independent reference, the symmetric 30 deg wedge at 10 m/s in open water
+#: (the slow validation's 2 m of water) beside the similarity solution's force (validation/wedge_similarity.csv)
+WEDGE_CASE = "wedge30"
+WEDGE_WATER = ("water.depth=2.0", "tank.clearance=2.0")
+WEDGE_SEEDS = 4
 FACE_BINS = 24  # over the chord
 #: the smooth curve the face bins' residuals are taken about: a local quadratic over this much depth [m]
 #: (2 ms at 10 m/s, longer than the noise's periods of 1-1.5 ms at dx 0.01 m)
@@ -112,6 +124,7 @@ class Spec:
     domain: tuple[str, ...] = ()  # overrides of the water depth and tank clearance
     face_bins: bool = False  # record the body's force in FACE_BINS bins along the face (plates)
     c0_factor: float | None = None  # numerics.c0_factor (None: the case's, 10)
+    numerics: tuple[str, ...] = ()  # other --set overrides of the run (a remedy's, in study 4)
 
     @property
     def key(self) -> str:
@@ -120,7 +133,15 @@ class Spec:
             key += f"_open_p{self.perturb:g}_s{self.seed}"
         if self.c0_factor is not None:
             key += f"_f{self.c0_factor:g}"
+        for kv in self.numerics:
+            key += "_" + kv.removeprefix("numerics.").replace("=", "")
         return key
+
+    @property
+    def group(self) -> str:
+        """Study 4's group of seeds: the c0 factor and the remedy."""
+        f = f"c0 factor {10.0 if self.c0_factor is None else self.c0_factor:g}"
+        return f + (f", {', '.join(self.numerics)}" if self.numerics else "")
 
 
 def plan() -> list[Spec]:
@@ -130,21 +151,32 @@ def plan() -> list[Spec]:
     return specs
 
 
-def realisation_plan(c0_factors: tuple[float, ...] = (10.0,)) -> list[Spec]:
+#: study 4's remedies, run at the rule's c0 on the same seeds: name -> the --set overrides
+SEED_REMEDIES = {"shifting": ("numerics.shifting=true",)}
+
+
+def realisation_plan(c0_factors: tuple[float, ...] = (10.0,), remedies: tuple[str, ...] = ()) -> list[Spec]:
     """Studies 4 and 5: the open-water 30 deg plate, one run per seed (and per c0 factor: the rule's 10, as the
     bundled cases, and any other given, with the artificial viscosity at the rule's speed as the c0 rule
-    keeps it)."""
+    keeps it; and per remedy of ``SEED_REMEDIES`` at the rule's c0)."""
     from ditchsim.reproduce.plan import LARGER_WATER, OPEN_WATER
 
     # the rule's c0 hears no wall of the open water before the run ends; twice it needs the larger domain
     # (an echo returns after 2 D / c0: 11 ms at 272 m/s in 1.5 m, 11 ms at 544 m/s in 3 m; the run lasts 10 ms)
-    return [Spec(ENSEMBLE_CASE, ENSEMBLE_DX, "perturbed", seed=k, perturb=ENSEMBLE_PERTURB,
-                 domain=OPEN_WATER if f == 10.0 else LARGER_WATER, face_bins=True, c0_factor=None if f == 10.0 else f)
-            for f in c0_factors for k in range(1, REALIZATIONS + 1)]
+    specs = [Spec(ENSEMBLE_CASE, ENSEMBLE_DX, "perturbed", seed=k, perturb=ENSEMBLE_PERTURB,
+                  domain=OPEN_WATER if f == 10.0 else LARGER_WATER, face_bins=True, c0_factor=None if f == 10.0 else f)
+             for f in c0_factors for k in range(1, REALIZATIONS + 1)]
+    specs += [Spec(ENSEMBLE_CASE, ENSEMBLE_DX, "perturbed", seed=k, perturb=ENSEMBLE_PERTURB, domain=OPEN_WATER,
+                   face_bins=True, numerics=SEED_REMEDIES[r]) for r in remedies for k in range(1, REALIZATIONS + 1)]
+    if remedies:  # study 6: each remedy on the wedge, whose force has a reference of its own
+        specs += [Spec(WEDGE_CASE, ENSEMBLE_DX, "perturbed", seed=k, perturb=ENSEMBLE_PERTURB, domain=WEDGE_WATER,
+                       numerics=nums) for nums in ((), *(SEED_REMEDIES[r] for r in remedies))
+                  for k in range(1, WEDGE_SEEDS + 1)]
+    return specs
 
 
 def _case(spec: Spec, c0: float | None = None):
-    sets = [f"numerics.dx={spec.dx}", *spec.domain]
+    sets = [f"numerics.dx={spec.dx}", *spec.domain, *spec.numerics]
     if spec.c0_factor is not None:
         sets.append(f"numerics.c0_factor={spec.c0_factor:g}")
     if spec.remedy == "shifting":
@@ -358,6 +390,63 @@ def figure(ms: list[Measured]) -> None:
     print(f"\nwrote {FIGURE.relative_to(ROOT)}")
 
 
+SEED_FIGURE = ROOT / "docs" / "figures" / "force_noise_seeds.png"
+
+
+def seed_figure(ms: list[Measured]) -> None:
+    """Study 4's figure: for each group of seeds, the seeds' mean force with the band one run moves in (+- the
+    seeds' standard deviation) beside Eq. 14 at the seeds' mean C_alpha, and one seed's residual; and each
+    seed's C_alpha by group."""
+    import matplotlib.pyplot as plt
+
+    groups: dict[str, list[Measured]] = {}
+    for m in ms:
+        if m.spec.face_bins:
+            groups.setdefault(m.spec.group, []).append(m)
+    groups = {g: v for g, v in groups.items() if len(v) >= 2}
+    if len(groups) < 2:
+        return
+    first = next(iter(groups.values()))[0]
+    lo, hi = first.window
+    rows = slice(OUTPUT_EVERY - 1, None, OUTPUT_EVERY)
+    fig, (ax, ar, ac) = plt.subplots(3, 1, figsize=(7.5, 9.5), height_ratios=[2.0, 1.0, 1.0])
+    grid = np.linspace(0.0, float(first.d["depth"].max()), 300)
+    colours = ("tab:blue", "tab:red", "tab:orange", "tab:green")
+    for j, ((g, v), col) in enumerate(zip(groups.items(), colours, strict=False)):
+        f = np.array([np.interp(grid, m.d["depth"], m.d["fy"]) for m in v])
+        mean, sd = f.mean(axis=0), f.std(axis=0, ddof=1)
+        unit = _c_alpha_unit(_case(v[0].spec))
+        cs = [fit_through_origin(m.d["depth"][rows], m.d["fy"][rows], lo, hi).slope / unit for m in v]
+        ax.plot(grid, mean / 1e3, color=col, lw=1.2, label=f"{g}: mean of {len(v)} seeds, C_alpha {np.mean(cs):.3f}")
+        ax.fill_between(grid, (mean - sd) / 1e3, (mean + sd) / 1e3, color=col, alpha=0.2, lw=0)
+        m = v[0]
+        y, fy = m.d["depth"], m.d["fy"]
+        sel = (y >= lo) & (y <= hi)
+        k = float(np.dot(y[sel], fy[sel]) / np.dot(y[sel], y[sel]))
+        ar.plot(y[sel], 100 * (fy[sel] - k * y[sel]) / (k * 0.5 * (lo + hi)), color=col, lw=0.6,
+                label=f"{g}, seed {m.spec.seed}: noise {100 * m.rms:.1f} %")
+        ac.plot(cs, np.full(len(cs), j), "o", color=col, ms=5)
+    ax.set_ylabel("vertical force Fy [kN/m]")
+    ax.set_title(f"{first.spec.case} in open water, dx = {first.spec.dx:g} m, start positions moved by up to "
+                 f"{first.spec.perturb:g} dx\nband: +- one seed's standard deviation; shaded: the fit window")
+    ax.legend(fontsize=7, loc="upper left")
+    ar.set_ylabel("(Fy - k y) / mean k y [%]")
+    ar.set_xlabel("depth of the trailing edge y [m]")
+    ar.legend(fontsize=7, loc="lower left")
+    for a in (ax, ar):
+        a.axvspan(lo, hi, color="0.92", zorder=0)
+        a.grid(alpha=0.3)
+    ac.set_xlabel("C_alpha of one seed (Eq. 11 fitted over the window)")
+    ac.set_yticks(range(len(groups)), [g.replace(", ", "\n") for g in groups], fontsize=7)
+    ac.set_ylim(-0.5, len(groups) - 0.5)
+    ac.grid(alpha=0.3)
+    fig.tight_layout()
+    SEED_FIGURE.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(SEED_FIGURE, dpi=120)
+    plt.close(fig)
+    print(f"\nwrote {SEED_FIGURE.relative_to(ROOT)}")
+
+
 def _c_alpha_unit(case) -> float:
     """The force slope per unit C_alpha of the case's plate (Eq. 14 at its equivalent vertical speed)."""
     alpha, _ = _geometry(case)
@@ -365,46 +454,50 @@ def _c_alpha_unit(case) -> float:
     return slope_unit(v0, alpha, float(case.water.density))
 
 
-def long_run_stderr(y: np.ndarray, f: np.ndarray, slope: float, order: int = 4) -> float:
-    """Standard error of the slope of F = k y from the residuals' long-run variance, estimated by an
-    autoregressive fit of order ``order`` (Yule-Walker; Berk 1974, Ann. Statist. 2, 489-502): s^2 / (1 -
-    sum a_k)^2, the residuals' spectral density at zero frequency. Unlike an AR(1) inflation it follows noise
-    that oscillates, whose autocorrelation turns negative."""
-    from scipy.linalg import solve_toeplitz
-
+def ar1_stderr(y: np.ndarray, f: np.ndarray, slope: float) -> float:
+    """The standard error of the slope of F = k y that the fit gave before :func:`ditchsim.post.fits.slope_stderr`:
+    the white-noise one, s^2 / sum y^2, inflated by sqrt((1 + r1) / (1 - r1)), r1 the residuals' lag-1
+    autocorrelation clipped to [0, 0.99] (n / n_eff for AR(1) noise). Kept here to compare with."""
     e = f - slope * y
-    e = e - e.mean()
     n = e.size
-    r = np.array([np.dot(e[k:], e[:n - k]) / n for k in range(order + 1)])
-    a = solve_toeplitz(r[:order], r[1:])
-    s2 = r[0] - float(np.dot(a, r[1:]))
-    lrv = max(s2, 0.0) / (1.0 - float(a.sum())) ** 2
-    return math.sqrt(lrv / float(np.dot(y, y)))
+    s2 = float(np.dot(e, e)) / (n - 1)
+    ec = e - e.mean()
+    den = float(np.dot(ec, ec))
+    r1 = float(np.dot(ec[1:], ec[:-1])) / den if den > 0.0 else 0.0
+    r1 = min(max(r1, 0.0), 0.99)
+    return math.sqrt(s2 / float(np.dot(y, y)) * (1.0 + r1) / (1.0 - r1))
 
 
 def realisation_study(ms: list[Measured]) -> None:
-    """Study 4, for each c0 factor run: the seeds' C_alpha, one run's standard error, their spread, and the
-    common residual; then the factors' mean C_alpha against each other."""
-    groups: dict[float | None, list[Measured]] = {}
+    """Study 4, for each group of seeds (c0 factor, remedy): the seeds' C_alpha, one run's standard error,
+    their spread, and the common residual; then each group's mean C_alpha, spread and noise against the
+    rule's c0 without remedy (the same seeds)."""
+    groups: dict[str, list[Measured]] = {}
     for m in ms:
         if m.spec.face_bins:
-            groups.setdefault(m.spec.c0_factor, []).append(m)
-    means = {f: _realisations(g) for f, g in groups.items() if len(g) >= 2}
-    if len(means) < 2 or None not in means:
+            groups.setdefault(m.spec.group, []).append(m)
+    stats = {g: _realisations(v) for g, v in groups.items() if len(v) >= 2}
+    base_key = Spec(ENSEMBLE_CASE, ENSEMBLE_DX).group
+    if len(stats) < 2 or base_key not in stats:
         return
-    base, base_se = means[None]
-    print("\nthe mean C_alpha of the seeds against the rule's c0 (factor 10), +- its standard error (spread / "
-          "sqrt(seeds)); the change +- the standard error of the difference")
-    print("| c0 factor | seeds | mean C_alpha | change against factor 10 |")
-    print("|---|---|---|---|")
-    print(f"| 10 | {len(groups[None])} | {base:.3f} +- {base_se:.3f} | - |")
-    for f, (c, se) in sorted((k, v) for k, v in means.items() if k is not None):
-        print(f"| {f:g} | {len(groups[f])} | {c:.3f} +- {se:.3f} | {100 * (c / base - 1):+.1f} +- "
-              f"{100 * math.hypot(se, base_se) / base:.1f} % |")
+    base = stats[base_key]
+    print(f"\neach group of seeds against the rule's c0 without remedy ({base_key}): the mean C_alpha +- its "
+          "standard error (spread / sqrt(seeds)), its change +- the standard error of the difference, the "
+          "spread of one run's C_alpha over the seeds, and one run's noise (rms about F = k y over the mean "
+          "force, averaged over the seeds)")
+    print("| seeds of | seeds | mean C_alpha | change of the mean | spread | noise [%] |")
+    print("|---|---|---|---|---|---|")
+    for g, st in sorted(stats.items(), key=lambda kv: kv[0] != base_key):
+        c, se, sd, noise = st
+        change = "-" if g == base_key else (f"{100 * (c / base[0] - 1):+.1f} +- "
+                                            f"{100 * math.hypot(se, base[1]) / base[0]:.1f} %")
+        print(f"| {g} | {len(groups[g])} | {c:.3f} +- {se:.3f} | {change} | {sd:.3f} ({100 * sd / c:.1f} %) | "
+              f"{100 * noise:.1f} |")
 
 
-def _realisations(ms: list[Measured]) -> tuple[float, float]:
-    """One c0 factor's seeds (study 4); returns their mean C_alpha and its standard error (spread / sqrt n)."""
+def _realisations(ms: list[Measured]) -> tuple[float, float, float, float]:
+    """One group's seeds (study 4); returns their mean C_alpha, its standard error (spread / sqrt n), the
+    spread (sample standard deviation) and the mean noise (rms over the mean force)."""
     case = _case(ms[0].spec)
     unit = _c_alpha_unit(case)
     lo, hi = ms[0].window
@@ -418,10 +511,11 @@ def _realisations(ms: list[Measured]) -> tuple[float, float]:
     print(f"\nrealisations: {case.case.name} at dx = {ms[0].spec.dx:g} m in open water "
           f"({', '.join(ms[0].spec.domain)}: the walls' echo returns after {1e3 * echo:.1f} ms, the run lasts "
           f"{1e3 * run_time:.1f} ms), c0 = {ms[0].c0:.0f} m/s (numerics.c0_factor "
-          f"{case.numerics.c0_factor:g}), start positions displaced by up to +-{ms[0].spec.perturb:g} dx; "
+          f"{case.numerics.c0_factor:g}{''.join(', ' + kv for kv in ms[0].spec.numerics)}), start positions "
+          f"displaced by up to +-{ms[0].spec.perturb:g} dx; "
           f"C_alpha fitted as the reproduction does (every {OUTPUT_EVERY}th step, window {lo:.3f}-{hi:.3f} m)")
-    print("| seed | C_alpha | its standard error (the fit's, AR(1) inflation) | from an AR(4) long-run variance "
-          "| noise [%] |")
+    print("| seed | C_alpha | its standard error (the former fit's, AR(1) inflation) | the fit's (AR(4) long-run "
+          "variance) | noise [%] |")
     print("|---|---|---|---|---|")
     cs, ses, lrs = [], [], []
     for m in ms:
@@ -429,8 +523,8 @@ def _realisations(ms: list[Measured]) -> tuple[float, float]:
         fit = fit_through_origin(y, f, lo, hi)
         sel = (y >= lo) & (y <= hi)
         cs.append(fit.slope / unit)
-        ses.append(fit.stderr / unit)
-        lrs.append(long_run_stderr(y[sel], f[sel], fit.slope) / unit)
+        ses.append(ar1_stderr(y[sel], f[sel], fit.slope) / unit)
+        lrs.append(fit.stderr / unit)
         print(f"| {m.spec.seed} | {cs[-1]:.3f} | {ses[-1]:.3f} | {lrs[-1]:.3f} | {100 * m.rms:.1f} |")
     cs, ses, lrs = np.array(cs), np.array(ses), np.array(lrs)
     n = cs.size
@@ -440,8 +534,9 @@ def _realisations(ms: list[Measured]) -> tuple[float, float]:
     lo_sd, hi_sd = (sd * math.sqrt((n - 1) / chi2.ppf(q, n - 1)) for q in (0.975, 0.025))
     print(f"\nmean C_alpha {cs.mean():.3f}; spread over the {n} seeds (sample standard deviation) {sd:.3f} "
           f"({100 * sd / cs.mean():.1f} %; 95 % interval {lo_sd:.3f}-{hi_sd:.3f}); one run's standard error "
-          f"{ses.mean():.3f} on average ({ses.min():.3f}-{ses.max():.3f}), {ses.mean() / sd:.1f} x the spread; "
-          f"from the AR(4) long-run variance {lrs.mean():.3f} ({lrs.mean() / sd:.1f} x)")
+          f"from the fit's AR(4) long-run variance {lrs.mean():.3f} on average ({lrs.mean() / sd:.1f} x the "
+          f"spread); from the former AR(1) inflation {ses.mean():.3f} ({ses.min():.3f}-{ses.max():.3f}), "
+          f"{ses.mean() / sd:.1f} x")
     grid = np.linspace(lo, hi, 400)
     f = np.array([np.interp(grid, m.d["depth"], m.d["fy"]) for m in ms])
     mean = f.mean(axis=0)
@@ -454,7 +549,7 @@ def _realisations(ms: list[Measured]) -> tuple[float, float]:
           f"force); the mean curve about its line {100 * common_total:.1f} %, of which "
           f"{100 * single / math.sqrt(n):.1f} % is what {n} random seeds leave, so about {100 * common:.1f} % "
           f"is common to every seed")
-    return float(cs.mean()), sd / math.sqrt(n)
+    return float(cs.mean()), sd / math.sqrt(n), sd, float(np.mean([m.rms for m in ms]))
 
 
 #: the estimator check: synthetic noises (name, generator of an AR(2) x_k = a1 x_{k-1} + a2 x_{k-2} + e_k given
@@ -484,7 +579,7 @@ def estimator_study(rows: int = 70, draws: int = 2000, seed: int = 7) -> None:
 
     print(f"\nthe standard errors on synthetic noise ({draws} draws of F = y + noise, {rows} rows over "
           f"{y[0]:.3f}-{y[-1]:.3f} m): rms of each estimate over the true scatter of the fitted slope")
-    print("| noise | the fit's (AR(1) inflation) | AR(4) long-run variance |")
+    print("| noise | the former fit's (AR(1) inflation) | the fit's (AR(4) long-run variance) |")
     print("|---|---|---|")
     for name, kind in SYNTHETIC:
         ks, a, b = [], [], []
@@ -492,16 +587,48 @@ def estimator_study(rows: int = 70, draws: int = 2000, seed: int = 7) -> None:
             f = y + 0.05 * noise(kind)
             fit = fit_through_origin(y, f, y[0], y[-1])
             ks.append(fit.slope)
-            a.append(fit.stderr)
-            b.append(long_run_stderr(y, f, fit.slope))
+            a.append(ar1_stderr(y, f, fit.slope))
+            b.append(fit.stderr)
         true = float(np.std(ks))
         ra, rb = (math.sqrt(float(np.mean(np.square(v)))) / true for v in (a, b))
         print(f"| {name} | {ra:.2f} | {rb:.2f} |")
 
 
+def wedge_study(ms: list[Measured]) -> None:
+    """Study 6: the wedge's force coefficient F / (rho V^3 t) by group of seeds (no remedy, each remedy),
+    against the similarity solution of Zhao & Faltinsen (1993) as fitted by Wen et al. (2022)."""
+    ms = [m for m in ms if m.spec.case == WEDGE_CASE and m.spec.domain == WEDGE_WATER]
+    if not ms:
+        return
+    lines = [ln for ln in Path(__file__).with_name("wedge_similarity.csv").read_text().splitlines()
+             if ln.strip() and not ln.startswith("#")]
+    ref_rows = np.array([[float(v) for v in ln.split(",")] for ln in lines[1:]])  # below the header
+    case = _case(ms[0].spec)
+    deadrise, v = float(case.body.deadrise_deg), float(case.motion.vy)
+    ref, ref_unc = next((r[3], r[4]) for r in ref_rows if r[0] == deadrise)
+    rows = slice(OUTPUT_EVERY - 1, None, OUTPUT_EVERY)
+    groups: dict[tuple[str, ...], list[float]] = {}
+    for m in ms:
+        fit = fit_through_origin(m.d["depth"][rows], m.d["fy"][rows], *m.window)
+        groups.setdefault(m.spec.numerics, []).append(fit.slope / (float(case.water.density) * v * v))
+    print(f"\nthe remedy against an independent reference: {WEDGE_CASE} ({deadrise:g} deg, {v:g} m/s) at dx = "
+          f"{ms[0].spec.dx:g} m in open water ({', '.join(WEDGE_WATER)}), seeds as above; F / (rho V^3 t) fitted "
+          f"as the reproduction does (window {ms[0].window[0]:.3f}-{ms[0].window[1]:.3f} m), +- the standard "
+          f"error of the seeds' mean; the similarity solution {ref:.2f} +- {100 * ref_unc:.0f} % (Zhao & "
+          f"Faltinsen 1993, as fitted by Wen et al. 2022: validation/wedge_similarity.csv)")
+    print("| seeds of | seeds | F / (rho V^3 t) | spread | against the similarity solution |")
+    print("|---|---|---|---|---|")
+    for nums, cs in groups.items():
+        c = np.array(cs)
+        se = float(np.std(c, ddof=1)) / math.sqrt(c.size) if c.size > 1 else math.nan
+        sd = float(np.std(c, ddof=1)) if c.size > 1 else math.nan
+        print(f"| {', '.join(nums) or 'no remedy'} | {c.size} | {c.mean():.2f} +- {se:.2f} | {sd:.2f} "
+              f"({100 * sd / c.mean():.1f} %) | {100 * (c.mean() / ref - 1):+.1f} +- {100 * se / ref:.1f} % |")
+
+
 def face_study(ms: list[Measured]) -> None:
     """Study 5: where along the face the force and its noise are."""
-    ms = [m for m in ms if m.spec.face_bins and m.spec.c0_factor is None and "face_fy" in m.d]
+    ms = [m for m in ms if m.spec.face_bins and m.spec.c0_factor is None and not m.spec.numerics and "face_fy" in m.d]
     if not ms:
         return
     case = _case(ms[0].spec)
@@ -547,6 +674,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--md", type=Path, default=None, help="also write what is printed into this file")
     ap.add_argument("--report-only", action="store_true", help="simulate nothing: the saved runs only")
     ap.add_argument("--c0-factors", default="10", help="realisations: the c0 factors to run the seeds at (10,20)")
+    ap.add_argument("--remedies", default="", help=f"realisations: also run the seeds with these remedies at the "
+                    f"rule's c0 ({', '.join(SEED_REMEDIES)})")
     args = ap.parse_args(argv)
     if args.md is not None:
         return _tee(args.md, lambda: _run(args))
@@ -555,7 +684,13 @@ def main(argv: list[str] | None = None) -> int:
 
 def _run(args) -> int:
     factors = tuple(float(v) for v in args.c0_factors.split(","))
-    specs = plan() if args.study == "remedies" else realisation_plan(factors)
+    remedies = tuple(r for r in args.remedies.split(",") if r)
+    unknown = [r for r in remedies if r not in SEED_REMEDIES]
+    if unknown:
+        print(f"force_noise: --remedies {','.join(unknown)}: unknown; known: {', '.join(SEED_REMEDIES)}",
+              file=sys.stderr)
+        return 2
+    specs = plan() if args.study == "remedies" else realisation_plan(factors, remedies)
     if args.list:
         print("\n".join(s.key for s in specs))
         return 0
@@ -582,6 +717,8 @@ def _run(args) -> int:
         realisation_study(ms)
         estimator_study()
         face_study(ms)
+        wedge_study(ms)
+        seed_figure(ms)
     print(f"\ntotal wall time {time.perf_counter() - t0:.0f} s")
     return 0
 
