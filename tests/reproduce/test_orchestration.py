@@ -51,6 +51,8 @@ def test_failed_run_is_reported_the_rest_go_on_and_runs_are_reused(fake20, tmp_p
     text = res.report.read_text()
     assert A20 in text and "density out of bounds" in text
     assert "## C_alpha from our SPH" in text and "## Runs" in text
+    # the title names only the paper's sections the studies run (calpha: IV-VI, not the coupling's IX-X)
+    assert text.splitlines()[0].endswith("Sections IV-VI")
     before = _mtimes(tmp_path / "runs")
     again = reproduce(tmp_path, "quick", ["calpha"], progress=False)
     st2 = {o.spec.dirname: o.status for o in again.outcomes}

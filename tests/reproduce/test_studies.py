@@ -225,6 +225,8 @@ def test_calpha_recovers_the_built_in_coefficients_and_agrees_with_the_paper(tmp
     assert m["log_b"] == pytest.approx(-0.206, abs=0.03)
     text = "\n".join(sec.lines)
     assert "probably" not in text and "half-window spread" in text
+    # the smallest difference the verdict could call a disagreement: 2 x the budget over the paper's value
+    assert f"| agrees | {100 * 2.0 * m['c_alpha_30_budget'] / 0.65:.1f} % |" in text
     assert "applied to every angle" in text and "domain bias 5.0 %" in text
     assert "measured on the 30 deg plate" in text
     table = read_csv(tmp_path / "report" / "csv" / "calpha.csv")

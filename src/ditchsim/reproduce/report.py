@@ -396,8 +396,9 @@ def reproduce(out: str | os.PathLike[str], mode: str = "quick", only: list[str] 
     sim_wall = sum(float(o.summary().get("wall_time_s") or 0.0) for o in outcomes if o.ok)
     n_fail = sum(o.status == "failed" for o in outcomes)
     n_missing = sum(o.status == "missing" for o in outcomes)
+    parts = [p for p, studies in (("IV-VI", set(names) - {"fsi"}), ("IX-X", {"fsi"} & set(names))) if studies]
     lines = ["# Reproduction of Kamoulakos, 'Aspects of analysis and simulation of a flaperon ditching "
-             "scenario', Sections IV-VI and IX-X", "",
+             f"scenario', Sections {' and '.join(parts)}", "",
              f"ditchsim {__version__}, `ditchsim reproduce --{m.name}" + (f" --dx {m.dx:g}" if dx else "")
              + (f" --only {','.join(names)}" if only else "") + ("" if simulate else " --report-only")
              + f"`, {_dt.date.today().isoformat()}; "

@@ -99,7 +99,7 @@ def analyse(ctx: Context, sec: Section) -> None:
                       _f(bud.rounding, ".4f"), _f(bud.domain, ".4f"), _f(bud.c0, ".4f"), _f(bud.combined, ".4f"),
                       _f(abs(diff), ".4f"),
                       _f(abs(diff) / bud.combined, ".2f") if _finite(bud.combined) and bud.combined > 0 else "n/a",
-                      v])
+                      v, _upct(VERDICT_K * bud.combined / ref) if _finite(bud.combined) else "n/a"])
         csv_rows.append((a, ci, sei, r.c_spread, resi, bud.rounding, bud.domain, bud.c0, bud.combined, paper, eq10,
                          *r.window))
         bars.append(bud.combined if _finite(bud.combined) else math.hypot(sei, 0.0 if not _finite(resi) else resi))
@@ -141,8 +141,11 @@ def analyse(ctx: Context, sec: Section) -> None:
             + (f" The ladder has no runs at {', '.join(no_ladder)} deg: their budgets lack the resolution term."
                if no_ladder else ""), "")
     sec.add(*_table(["alpha [deg]", "standard error", "resolution", "paper's rounding", "domain bias",
-                     "sound-speed bias", "combined", "|ours - paper|", "|ours - paper| / combined", "verdict"],
-                    brows))
+                     "sound-speed bias", "combined", "|ours - paper|", "|ours - paper| / combined", "verdict",
+                     "'disagrees' beyond"], brows))
+    sec.add(f"'disagrees' beyond: the smallest difference from the paper that the budget would call a "
+            f"disagreement ({VERDICT_K:g} x the combined uncertainty, over the paper's value): the verdict cannot "
+            f"tell apart values closer than that.", "")
     sec.add(f"Our log fit of the same form as Eq. 10, weighted by 1 / (standard error^2 + resolution change^2): "
             f"**C_alpha = {_f(a_fit, '.4f')} {b_fit:+.4f} ln(alpha)** against the paper's {EQ10[0]} - "
             f"{-EQ10[1]} ln(alpha). The paper fitted Eq. 10 to {', '.join(f'{k:g}' for k in C_ALPHA_TABLE)} deg: "
