@@ -207,12 +207,13 @@ def test_calpha_recovers_the_built_in_coefficients_and_agrees_with_the_paper(tmp
     assert m["c_alpha_30_resolution"] == pytest.approx(0.02 * 0.65, abs=3.0 * math.sqrt(2.0) * m["c_alpha_30_stderr"])
     for a in QUICK.angles:  # the others are not in the ladder: left out of their budgets
         assert math.isfinite(m[f"c_alpha_{a:g}_resolution"]) == (a in _fine_plates()), a
-    # the biases' standard errors: the two runs' relative standard errors in quadrature (the check runs have
-    # the same relative noise as the study's, so sqrt(2) x its own to first order)
+    # the biases' standard errors, from the difference of the two runs' forces: every run here carries the same
+    # noise, so the check's force is r x the study's row by row, the difference (r - 1) x the study's force,
+    # and its slope's standard error |r - 1| x the study's: shared noise cancels
     c = m["c_alpha_30"]
     rel = m["c_alpha_30_stderr"] / c
-    assert m["domain_bias_stderr"] == pytest.approx(0.95 * math.sqrt(2.0) * rel, rel=0.1)
-    assert m["c0_bias_stderr"] == pytest.approx(1.01 * math.sqrt(2.0) * rel, rel=0.1)
+    assert m["domain_bias_stderr"] == pytest.approx(0.05 * rel, rel=1e-6)
+    assert m["c0_bias_stderr"] == pytest.approx(0.01 * rel, rel=1e-6)
     sd2, sc2 = m["domain_bias_stderr"] ** 2, m["c0_bias_stderr"] ** 2
     assert m["c_alpha_30_budget"] == pytest.approx(math.sqrt(
         m["c_alpha_30_stderr"] ** 2 + m["c_alpha_30_resolution"] ** 2 + PAPER_C_ROUNDING ** 2

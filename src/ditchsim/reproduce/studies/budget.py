@@ -8,9 +8,12 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numpy as np
+
+from ditchsim.post import fits as an
 from ditchsim.reproduce.data import RunData
 from ditchsim.reproduce.plan import RunSpec, c0_check_spec
-from ditchsim.reproduce.studies.common import VERDICT_K, Context, _f, _finite, quantity
+from ditchsim.reproduce.studies.common import VERDICT_K, Context, _f, _finite, plate_result, quantity
 
 
 @dataclass(frozen=True)
@@ -18,8 +21,9 @@ class Biases:
     """Relative biases of a quantity measured on one body: the value in the larger domain, and with twice
     the sound speed, over the value in the study's set-up, minus 1 (signed; NaN: not measured).
 
-    ``domain_se``, ``c0_se``: their standard errors, from the two fits' (the runs' noise is independent):
-    a change is resolved only where it exceeds ``VERDICT_K`` of them (:meth:`resolved`)."""
+    ``domain_se``, ``c0_se``: their standard errors, from the difference of the two runs' forces
+    (:func:`paired_change_se`): a change is resolved only where it exceeds ``VERDICT_K`` of them
+    (:meth:`resolved`)."""
 
     domain: float
     c0: float
@@ -57,12 +61,37 @@ def _ratio_change(a: float, b: float) -> float:
     return b / a - 1.0 if _finite(a, b) and a != 0.0 else math.nan
 
 
-def ratio_change_se(a: tuple[float, float], b: tuple[float, float]) -> float:
-    """Standard error of b / a - 1 from the values' own, (value, standard error) each, independent."""
-    (qa, sa), (qb, sb) = a, b
-    if not _finite(qa, sa, qb, sb) or qa == 0.0 or qb == 0.0:
+def paired_change_se(a: RunData | None, b: RunData | None) -> float:
+    """Standard error of k_b / k_a - 1, the change of the fitted slope from run ``a`` to run ``b``, from the
+    difference of their force curves: b's force at a's rows of a's fit window (linear in depth), D = F_b -
+    F_a, the standard error of D's slope through the origin (the long-run variance of its residual,
+    :func:`ditchsim.post.fits.slope_stderr`) over k_a. Noise the runs share cancels in D (a larger domain
+    starts from the same lattice and hears nothing different until an echo returns), noise they do not share
+    adds up (a changed c0 shifts the ringing): neither is assumed. Over the part of a's window that b's
+    rows cover (the runs end within a row of each other); NaN when a run or a fit is missing, or b covers
+    less than half of a's window."""
+    if a is None or b is None:
         return math.nan
-    return abs(qb / qa) * math.hypot(sa / qa, sb / qb)
+    fa = plate_result(a).fit
+    if fa is None or fa.slope == 0.0:
+        return math.nan
+    ya, ga = np.asarray(a.depth, dtype=float), np.asarray(a.fy, dtype=float)
+    yb, gb = np.asarray(b.depth, dtype=float), np.asarray(b.fy, dtype=float)
+    ok = np.isfinite(yb) & np.isfinite(gb)
+    yb, gb = yb[ok], gb[ok]
+    if yb.size < 2:
+        return math.nan
+    lo, hi = max(fa.y_lo, float(yb.min())), min(fa.y_hi, float(yb.max()))  # where both runs are
+    if hi - lo < 0.5 * (fa.y_hi - fa.y_lo):
+        return math.nan
+    order = np.argsort(yb, kind="stable")
+    sel = (ya >= lo) & (ya <= hi) & np.isfinite(ga)
+    d = np.interp(ya[sel], yb[order], gb[order]) - ga[sel]
+    try:
+        fd = an.fit_through_origin(ya[sel], d, lo, hi)
+    except ValueError:
+        return math.nan
+    return abs(fd.stderr / fa.slope)
 
 
 def measured_biases(ctx: Context, make: Callable[[bool], RunSpec]) -> Biases:
@@ -70,12 +99,11 @@ def measured_biases(ctx: Context, make: Callable[[bool], RunSpec]) -> Biases:
     ``make(big)`` (the study's run for ``big=False``, the larger domain's for ``big=True``)."""
     specs = (make(False), make(True), c0_check_spec(make(False)))
     runs = [ctx.optional(s) for s in specs]
-    qs = [quantity(r) for r in runs]
-    q = [v for v, _ in qs]
+    q = [quantity(r)[0] for r in runs]
     return Biases(_ratio_change(q[0], q[1]), _ratio_change(q[0], q[2]), q[0], q[1], q[2], specs,
                   tuple(s for s, r in zip(specs, runs, strict=True) if r is None), _c0(runs[0]), _c0(runs[2]),
                   *(float(r.case.numerics.c0_factor) if r is not None else math.nan for r in (runs[0], runs[2])),
-                  ratio_change_se(qs[0], qs[1]), ratio_change_se(qs[0], qs[2]))
+                  paired_change_se(runs[0], runs[1]), paired_change_se(runs[0], runs[2]))
 
 
 def _c0(run: RunData | None) -> float:

@@ -20,7 +20,7 @@ from ditchsim.reproduce.plan import (
     table2_spec,
     wedge_spec,
 )
-from ditchsim.reproduce.studies.budget import Biases, measured_biases, ratio_change_se
+from ditchsim.reproduce.studies.budget import Biases, measured_biases, paired_change_se
 from ditchsim.reproduce.studies.calpha import plate_biases
 from ditchsim.reproduce.studies.common import (
     VERDICT_K,
@@ -91,10 +91,9 @@ def analyse(ctx: Context, sec: Section) -> None:
         mach_rows.append([label, _f(b.c0_here, ".0f"), _f(b.c0_check, ".0f"), _f(b.here), _f(b.double_c0),
                           _pm_pct(b.c0, b.c0_se), b.resolved(b.c0, b.c0_se)])
     travel = [ctx.optional(table2_spec(1, m, big=big)) for big in (False, True)]
-    tqs = [quantity(r) for r in travel]
-    tq = [v for v, _ in tqs]
+    tq = [quantity(r)[0] for r in travel]
     t_change = tq[1] / tq[0] - 1.0 if _finite(*tq) and tq[0] != 0.0 else math.nan
-    t_se = ratio_change_se(*tqs)
+    t_se = paired_change_se(*travel)
     sec.metrics["confinement_plate30_vx55_vy20"] = t_change
     sec.metrics["confinement_plate30_vx55_vy20_stderr"] = t_se
     conf_rows.append(["plate 30 deg at 55/20 m/s, effective C_alpha", _f(tq[0]), _f(tq[1]), _pm_pct(t_change, t_se),
@@ -129,7 +128,8 @@ def analyse(ctx: Context, sec: Section) -> None:
     sec.add(f"**Confinement.** The same bodies in a larger domain, both at dx = {m.dx:g} m. Domain of the "
             f"studies above: {_domain_text(plate_here, m.domain)}; larger domain: "
             f"{_domain_text(plate_big, m.big_domain)} (for the {a_b:g} deg plate).", "")
-    sec.add("'change' +- its standard error, from the two fits' (the runs' noise independent); 'resolved': "
+    sec.add("'change' +- its standard error, from the difference of the two runs' forces (noise they share "
+            "cancels, noise they do not adds up); 'resolved': "
             f"the change exceeds {VERDICT_K:g} standard errors.", "")
     sec.add(*_table(["quantity", "domain of the studies", "larger domain", "change", "resolved"], conf_rows))
     sec.add(f"**Sound speed.** The same bodies in the same domain at dx = {m.dx:g} m in the sound-speed check "
