@@ -20,7 +20,7 @@ def register(app: typer.Typer) -> None:
     def reproduce_cmd(
         quick: Annotated[bool, typer.Option("--quick", help="Coarse resolution (dx 0.01 m; c3d's 3D runs 0.02 "
                                                             "m) in open water. The default. Not 15 minutes: on 2 "
-                                                            "cores its 2D runs' times add up to 85 min "
+                                                            "cores its 2D runs' times add up to 92 min "
                                                             "(docs/reproduction, a shared machine), the c3d "
                                                             "study's to 16 min.")] = False,
         full: Annotated[bool, typer.Option("--full", help="Converged resolution (dx 0.005 m) and the "

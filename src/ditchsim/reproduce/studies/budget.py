@@ -57,7 +57,8 @@ class Biases:
         return _finite(self.domain, self.c0)
 
 
-def _ratio_change(a: float, b: float) -> float:
+def ratio_change(a: float, b: float) -> float:
+    """b / a - 1 (NaN when either is unknown or a is 0)."""
     return b / a - 1.0 if _finite(a, b) and a != 0.0 else math.nan
 
 
@@ -100,7 +101,7 @@ def measured_biases(ctx: Context, make: Callable[[bool], RunSpec]) -> Biases:
     specs = (make(False), make(True), c0_check_spec(make(False)))
     runs = [ctx.optional(s) for s in specs]
     q = [quantity(r)[0] for r in runs]
-    return Biases(_ratio_change(q[0], q[1]), _ratio_change(q[0], q[2]), q[0], q[1], q[2], specs,
+    return Biases(ratio_change(q[0], q[1]), ratio_change(q[0], q[2]), q[0], q[1], q[2], specs,
                   tuple(s for s, r in zip(specs, runs, strict=True) if r is None), _c0(runs[0]), _c0(runs[2]),
                   *(float(r.case.numerics.c0_factor) if r is not None else math.nan for r in (runs[0], runs[2])),
                   paired_change_se(runs[0], runs[1]), paired_change_se(runs[0], runs[2]))

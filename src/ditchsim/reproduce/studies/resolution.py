@@ -20,7 +20,7 @@ from ditchsim.reproduce.plan import (
     table2_spec,
     wedge_spec,
 )
-from ditchsim.reproduce.studies.budget import Biases, measured_biases, paired_change_se
+from ditchsim.reproduce.studies.budget import Biases, measured_biases, paired_change_se, ratio_change
 from ditchsim.reproduce.studies.calpha import plate_biases
 from ditchsim.reproduce.studies.common import (
     VERDICT_K,
@@ -92,7 +92,7 @@ def analyse(ctx: Context, sec: Section) -> None:
                           _pm_pct(b.c0, b.c0_se), b.resolved(b.c0, b.c0_se)])
     travel = [ctx.optional(table2_spec(1, m, big=big)) for big in (False, True)]
     tq = [quantity(r)[0] for r in travel]
-    t_change = tq[1] / tq[0] - 1.0 if _finite(*tq) and tq[0] != 0.0 else math.nan
+    t_change = ratio_change(*tq)
     t_se = paired_change_se(*travel)
     sec.metrics["confinement_plate30_vx55_vy20"] = t_change
     sec.metrics["confinement_plate30_vx55_vy20_stderr"] = t_se
