@@ -13,6 +13,8 @@ least-squares line s/step = a + b N. A size whose step is predicted (linearly fr
 DualSPHysics runs side by side (its own 3D case, as bench_sph.py runs it in 2D: ``-tmax``, ``-sv:none``, figures
 from Run.out) when DSPH_BIN (its CPU executable) and DSPH_CASE3D (a GenCase output, path and name without
 extension) are set; otherwise it is not run and no peer figure is given (none is ever quoted from elsewhere).
+Its case has its own smoothing length (h = hdp dp, read from GenCase's ``CASE.out``): ditchsim then runs again
+at that h / dx and the peer's particle count, in the same invocation, for the ratio at equal work per update.
 
     python benchmarks/bench_sph3d.py [--sizes 1e5,2.5e5,5e5,1e6] [--span 0.2] [--threads N] [--quick]
     DSPH_BIN=/path/to/DualSPHysics5.4CPU_linux64 DSPH_CASE3D=/path/to/CaseDambreak_out/CaseDambreak \\
@@ -113,7 +115,17 @@ def scaling(case: str, sets: list[str], sizes: list[float], max_step: float) -> 
     return rows
 
 
-def peer(threads: int, rows: list[dict], tmax: float) -> None:
+def _peer_hdp(case: str) -> float | None:
+    """The peer case's h / dp, from its GenCase output (``CASE.out``: "Coefh:... (hdp:1.732051)"), or None."""
+    import re
+
+    out = Path(case + ".out")
+    m = re.search(r"\(hdp:\s*([0-9.]+)\)", out.read_text(errors="replace")) if out.is_file() else None
+    return float(m.group(1)) if m else None
+
+
+def peer(threads: int, rows: list[dict], tmax: float, case_name: str = "dambreak", sets: list[str] | None = None,
+         max_step: float = 5.0) -> None:
     exe, case = os.environ.get("DSPH_BIN"), os.environ.get("DSPH_CASE3D")
     if not (exe and case):
         print("DualSPHysics: not run (set DSPH_BIN to its CPU executable and DSPH_CASE3D to the GenCase output of "
@@ -129,6 +141,17 @@ def peer(threads: int, rows: list[dict], tmax: float) -> None:
         print(f"side by side, this invocation, {threads} threads: DualSPHysics {row['rate']:.3e} particle-updates/s "
               f"({row['particles']} particles, its own case), ditchsim {ours_rate:.3e} at its nearest size "
               f"({ours['n']} particles): DualSPHysics / ditchsim = {row['rate'] / ours_rate:.2f}; {_load()}")
+    hdp = _peer_hdp(case)
+    if row and sets is not None and hdp is not None:
+        # the same work per update: a particle's neighbours grow as (h / dx)^3, so ditchsim runs again at the
+        # peer's h / dp (GenCase's hdp), at the peer's particle count, right after it
+        print(f"equal work: ditchsim at the peer's h = {hdp:g} dp (numerics.h_over_dx), {row['particles']} particles")
+        eq = scaling(case_name, [*sets, f"numerics.h_over_dx={hdp:g}"], [float(row["particles"])], max_step)
+        if eq:
+            rate = eq[0]["n"] / eq[0]["best"]
+            print(f"side by side at equal h, this invocation, {threads} threads: DualSPHysics {row['rate']:.3e}, "
+                  f"ditchsim {rate:.3e} particle-updates/s ({eq[0]['n']} particles): ditchsim / DualSPHysics = "
+                  f"{rate / row['rate']:.2f}; {_load()}")
 
 
 def main() -> None:
@@ -156,7 +179,7 @@ def main() -> None:
     if args.quick:
         print("--quick: DualSPHysics not run")
     else:
-        peer(threads, rows, args.peer_tmax)
+        peer(threads, rows, args.peer_tmax, args.case, sets, args.max_step_s)
     print(_load())
 
 

@@ -72,6 +72,9 @@ class FakeSimulation:
         return {"position": np.column_stack([self.x, np.arange(n) * 0.01]), "velocity": np.zeros((n, 2)),
                 "pressure": self.x * 10, "density": 1000 + self.x, "kind": np.zeros(n, dtype=np.int8)}
 
+    def snapshot_pieces(self):
+        yield self.snapshot_fields()
+
     def health(self):
         if self.fail_at is not None and self.step_count >= self.fail_at:
             raise SimulationError(f"step {self.step_count}: density out of bounds at particle 3 (x = 0.1 m)")

@@ -13,6 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ditchsim.errors import InputError
+from ditchsim.io import vtu
 from ditchsim.io.atomic import atomic_write_text, open_atomic
 from ditchsim.io.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
 from ditchsim.io.csv import FORCE_COLUMNS, CsvAppender, read_csv, write_csv
@@ -117,6 +118,30 @@ def test_vtu_readable_back_by_meshio(tmp_path):
         write_vtu(tmp_path / "bad.vtu", {**f, "pressure": np.zeros(3)})
     assert not (tmp_path / "bad.vtu").exists()
 
+
+
+def test_vtu_in_pieces_reads_back_as_one_snapshot(tmp_path):
+    """A snapshot written as pieces (several <Piece> elements in one file) reads back, through meshio and
+    VTK's rules, as the particles of the one-piece file in the same order; one piece is meshio's own file."""
+    f = _fields(1000, seed=3)
+    whole = tmp_path / "whole.vtu"
+    write_vtu(whole, f)
+    meshio.write(tmp_path / "direct.vtu", vtu._mesh(f), file_format="vtu", binary=True)
+    assert whole.read_bytes() == (tmp_path / "direct.vtu").read_bytes()  # one piece: meshio's bytes exactly
+    cuts = [0, 1, 400, 401, 1000]  # pieces of 1, 399, 1 and 599 particles
+    pieces = [{k: v[a:b] for k, v in f.items()} for a, b in zip(cuts, cuts[1:], strict=False)]
+    split = tmp_path / "pieces.vtu"
+    write_vtu(split, iter(pieces))
+    assert split.read_bytes().count(b"<Piece ") == 4
+    a, b = meshio.read(whole), meshio.read(split)
+    assert np.array_equal(a.points, b.points)
+    for name in ("velocity", "pressure", "density", "kind"):
+        assert np.array_equal(a.point_data[name], b.point_data[name])
+    # meshio 5.3 keeps the last piece's cells only (nschloe/meshio#1444); read_vtu gives every point its vertex
+    c = read_vtu(split)
+    assert np.array_equal(c.points, a.points) and len(c.cells) == 1 and c.cells[0].type == "vertex"
+    assert np.array_equal(c.cells[0].data.ravel(), np.arange(1000))
+    assert not list(tmp_path.glob(".*"))  # no temporary piece file is left behind
 
 def test_pvd_series(tmp_path):
     snaps = tmp_path / "snapshots"

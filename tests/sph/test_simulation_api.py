@@ -17,12 +17,12 @@ def test_info_and_memory_estimate(wedge_case):
                 "memory_estimate_bytes", "tank"):
         assert key in info
     assert info["n_total"] == info["n_fluid"] + info["n_wall"] + info["n_body"] == len(sim.x)
-    # the arrays: the state and the sort's scratch row (layout.BYTES_PER_PARTICLE), the 2D neighbour list at its
-    # initial rows (layout.pair_list_bytes) and the cell starts, which grow with the domain
+    # the arrays: the state (layout.BYTES_PER_PARTICLE), the 2D neighbour list at its initial rows
+    # (layout.pair_list_bytes) and the int32 cell starts, which grow with the domain
     from ditchsim.sph.layout import BYTES_PER_PARTICLE, pair_list_bytes
 
     n = info["n_total"]
-    cells = 8 * (sim.grid.n_cells + 1) / n
+    cells = 4 * (sim.grid.n_cells + 1) / n
     assert info["bytes_per_particle"] == pytest.approx(BYTES_PER_PARTICLE + pair_list_bytes(wedge_case) + cells,
                                                        rel=1e-9)
     assert info["memory_estimate_bytes"] > sim.nbytes
@@ -157,3 +157,24 @@ def test_memory_estimate_of_a_huge_case_allocates_nothing():
     n_fluid = 1.3 * 0.5 / 0.0002 ** 2  # ~1.3 m x 0.5 m of water
     assert est > 100 * n_fluid  # > 100 bytes per particle: gigabytes
     assert peak < 10e6  # layout arithmetic only, nothing of the particles' size allocated
+
+
+def test_snapshot_in_pieces_is_the_whole_snapshot(wedge_case, tmp_path):
+    """A snapshot written piece by piece (the run's way: a bounded peak memory) reads back as the fields of
+    all particles at once, in particle-id order."""
+    from ditchsim.io.vtu import read_vtu, write_vtu
+
+    sim = Simulation.from_case(wedge_case)
+    for _ in range(3):
+        sim.step()
+    size = len(sim.pid) // 5 + 1
+    pieces = list(sim.snapshot_pieces(size))
+    assert len(pieces) == 5 and all(len(p["kind"]) <= size for p in pieces)
+    write_vtu(tmp_path / "s.vtu", iter(pieces))
+    whole = sim.snapshot_fields()
+    m = read_vtu(tmp_path / "s.vtu")
+    assert np.array_equal(m.points[:, :2], whole["position"])
+    for name in ("velocity", "pressure", "density", "kind"):
+        got = m.point_data[name]
+        assert np.array_equal(got[:, :2] if got.ndim == 2 else got, whole[name])
+    assert len(m.cells[0].data) == len(sim.pid)

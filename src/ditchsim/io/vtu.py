@@ -8,13 +8,21 @@ Fields (point data): ``velocity`` (3-vector, z = 0), ``pressure`` [Pa], ``densit
 Points and real fields are written in single precision (VTK Float32, as DualSPHysics writes its VTK
 files): seven significant digits, a micrometre on a 10 m tank, for pictures and post-processing; the
 quantitative outputs are the CSV tables. It halves what meshio's XML writer holds while it encodes a field
-(the largest array, copied, compressed and base64-encoded at once), which is the peak of a run's memory.
+(the largest array, copied, compressed and base64-encoded at once: about five times its size).
+
+A large snapshot is written in pieces: the VTU format lets one file hold several ``<Piece>`` elements, each
+with its own points and cells, which readers join in order (ParaView, VTK, ``meshio.read``). meshio encodes
+each piece into a temporary file; its ``<Piece>`` element is copied into the snapshot, so that what the writer
+holds at once grows with the piece (:data:`PIECE_PARTICLES`), not with the run. One piece gives the file that
+meshio writes, byte for byte.
 """
 
 from __future__ import annotations
 
 import os
+import tempfile
 import xml.etree.ElementTree as ET
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -23,7 +31,12 @@ import numpy as np
 
 from ditchsim.io.atomic import atomic_path, atomic_write_text
 
-__all__ = ["PvdSeries", "read_pvd", "read_vtu", "write_vtu"]
+__all__ = ["PIECE_PARTICLES", "PvdSeries", "read_pvd", "read_vtu", "write_vtu"]
+
+#: particles per piece of a snapshot (:func:`write_vtu`): meshio then holds about 3 MB while it encodes one
+PIECE_PARTICLES = 1 << 15
+#: how far into a piece file its <Piece> element starts, and from its end where it ends, at most [bytes]
+_FRAME = 1 << 16
 
 
 def _pad3(a: np.ndarray) -> np.ndarray:
@@ -33,11 +46,53 @@ def _pad3(a: np.ndarray) -> np.ndarray:
     return a
 
 
-def write_vtu(path: str | os.PathLike[str], fields: dict[str, np.ndarray]) -> None:
+def write_vtu(path: str | os.PathLike[str],
+              fields: Mapping[str, np.ndarray] | Iterable[Mapping[str, np.ndarray]]) -> None:
     """Write particles as a VTU unstructured grid of vertex cells, atomically.
 
-    ``fields`` must hold ``position`` (N, 2); every other entry of length N becomes point data.
+    ``fields`` must hold ``position`` (N, 2) or (N, 3); every other entry of length N becomes point data. Or
+    an iterable of such pieces (the same fields in each; module docstring), taken one at a time.
     """
+    pieces = [fields] if isinstance(fields, Mapping) else fields
+    target = Path(path)
+    with atomic_path(target, suffix=".vtu") as tmp, open(tmp, "wb") as out:
+        tail = b""
+        for k, piece in enumerate(pieces):
+            fd, name = tempfile.mkstemp(prefix=f".{target.name}.piece.", suffix=".vtu", dir=target.parent)
+            os.close(fd)
+            try:
+                meshio.write(name, _mesh(piece), file_format="vtu", binary=True)
+                tail = _copy_piece(Path(name), out, k == 0)
+            finally:
+                Path(name).unlink(missing_ok=True)
+        out.write(tail)
+
+
+def _copy_piece(path: Path, out, first: bool) -> bytes:
+    """Copy the ``<Piece>`` element of the VTU file ``path`` to ``out`` (with the file's head before it, for the
+    first piece); return the file's tail after it."""
+    size = path.stat().st_size
+    with open(path, "rb") as fh:
+        head = fh.read(min(size, _FRAME))
+        start = head.find(b"<Piece")
+        fh.seek(max(size - _FRAME, 0))
+        end_block = fh.read()
+        at = end_block.rfind(b"</Piece>")
+        if start < 0 or at < 0:
+            raise ValueError(f"{path}: meshio wrote no <Piece> element")
+        end = max(size - _FRAME, 0) + at + len(b"</Piece>")
+        out.write(head[:start] if first else b"\n")
+        fh.seek(start)
+        remaining = end - start
+        while remaining > 0:
+            chunk = fh.read(min(remaining, 1 << 22))
+            out.write(chunk)
+            remaining -= len(chunk)
+        return end_block[at + len(b"</Piece>"):]
+
+
+def _mesh(fields: Mapping[str, np.ndarray]) -> meshio.Mesh:
+    """One piece's particles as a meshio mesh of vertex cells, in single precision."""
     pos = _pad3(fields["position"])
     n = pos.shape[0]
     point_data = {}
@@ -52,14 +107,20 @@ def write_vtu(path: str | os.PathLike[str], fields: dict[str, np.ndarray]) -> No
                                                                    else np.float32)
     # 32-bit connectivity while it can hold the count: meshio builds the offsets in the same type
     cells = [("vertex", np.arange(n, dtype=np.int32 if n < 2**31 else np.int64).reshape(-1, 1))]
-    mesh = meshio.Mesh(pos, cells, point_data=point_data)
-    with atomic_path(path, suffix=".vtu") as tmp:
-        meshio.write(tmp, mesh, file_format="vtu", binary=True)
+    return meshio.Mesh(pos, cells, point_data=point_data)
 
 
 def read_vtu(path: str | os.PathLike[str]) -> meshio.Mesh:
-    """Read a snapshot back (a :class:`meshio.Mesh`)."""
-    return meshio.read(path, file_format="vtu")
+    """Read a snapshot back (a :class:`meshio.Mesh`), its pieces joined.
+
+    meshio (5.3) joins the pieces' points and point data but keeps only the last piece's cells (its issue
+    nschloe/meshio#1444, open); a snapshot has one vertex cell per point by construction (:func:`write_vtu`),
+    so they are given back here."""
+    mesh = meshio.read(path, file_format="vtu")
+    n = len(mesh.points)
+    if all(c.type == "vertex" for c in mesh.cells) and sum(len(c.data) for c in mesh.cells) != n:
+        mesh.cells = [meshio.CellBlock("vertex", np.arange(n).reshape(-1, 1))]
+    return mesh
 
 
 @dataclass

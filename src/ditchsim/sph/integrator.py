@@ -148,3 +148,10 @@ def reflect_z(pos, vel, kind, sym, lz):
         elif (sym & 2) != 0 and z > lz:
             pos[2, i] = 2.0 * lz - z
             vel[2, i] = -vel[2, i]
+
+
+@njit(cache=True, fastmath=False, parallel=True)
+def invert_permutation(perm, out):
+    """out[perm[k]] = k: the inverse of a permutation, without a temporary."""
+    for k in prange(perm.shape[0]):
+        out[perm[k]] = k

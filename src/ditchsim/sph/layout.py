@@ -22,44 +22,44 @@ from ditchsim.bodies.motion import FreeDrop, PrescribedMotion, TableMotion, moti
 from ditchsim.coupling.strip import Strip, flaperon_outline, strip_outline
 from ditchsim.errors import InputError
 
-# The solver's own arrays (Simulation.nbytes): float64 x, y, vx, vy, rho, p, ax, ay, drho, mu_max and the sort's
-# scratch row (the sort permutes the state in place through it); int8 kind, int32 id, int32 cell x2 and order;
-# and the 2D neighbour list (pair_list_bytes, not counted here). Not what a run needs: see below.
-BYTES_PER_PARTICLE = 8 * 11 + 1 + 4 + 4 * 3
+# The solver's own arrays (Simulation.nbytes): float64 x, y, vx, vy, rho, p, ax, ay and drho (max |mu_ij| shares
+# drho's row, the sort's scratch row and shifting's displacements the accelerations': each is dead while the
+# other lives); int8 kind, int32 id, int32 cell x2 and order; int32 cell starts (per cell, not counted here); and
+# the 2D neighbour list (pair_list_bytes, not counted here). Not what a run needs: see below.
+BYTES_PER_PARTICLE = 8 * 9 + 1 + 4 + 4 * 3
 # What the memory check counts (Simulation.estimate_memory): the peak resident memory of a run, measured.
-# A run's peak is its arrays plus a VTU snapshot: the fields in particle-id order (single precision, 36
-# bytes/particle in 3D), the vertex cells, and meshio encoding one field at a time (the field copied,
-# compressed and base64-encoded at once). A checkpoint writes views of the state, and building the case
-# holds the lattice blocks once beside the arrays; both stay below the snapshot.
-# Measured 2026-12-20, after the sort went in place (one scratch row instead of a second copy of the state),
-# by benchmarks/bench_memory.py on the project's 2-core x86_64 machine (23.5 GiB, Python 3.11.7, NumPy + Numba
-# 0.68.1, omp layer), `ditchsim run --max-steps` (initial snapshot and checkpoints included): wedge30 at
-# dx = 0.0025, 0.0018, 0.0012 m (100,968 / 192,325 / 427,348 particles) peaked at 277.1 / 337.7 / 492.6 MB:
-# growth 664.0 and 659.2 bytes/particle, of which the 2D neighbour list (numerics.neighbour_list, on by
-# default) is 448 at its exact size (pair_list_bytes, counted on top): 211-216 for the rest (base 210.5 MB).
-# Before the in-place sort the rest was 235-243, and before the single-precision snapshots 331-344. The check
-# counts 230 (~5 % over 216) over a 280 MB base; tests/sph/test_memory.py keeps the per-particle figures above
-# a new measurement.
-PEAK_BYTES_PER_PARTICLE = 230
+# A run's peak is its arrays plus a VTU snapshot. A snapshot holds the inverse of the sort's permutation (4
+# bytes/particle) and, one piece of io.vtu.PIECE_PARTICLES particles at a time, the piece's fields and meshio
+# encoding them (about 3 MB, in the base); a checkpoint writes views of the state; building the case puts the
+# lattice blocks straight into the state's rows and stays below the arrays.
+# Measured 2026-12-21 by benchmarks/bench_memory.py on the project's 2-core x86_64 machine (23.5 GiB, Python
+# 3.11.7, NumPy + Numba 0.68.1, omp layer), `ditchsim run --max-steps` (initial snapshot and checkpoints
+# included): wedge30 at dx = 0.0025, 0.0018, 0.0012 m (100,968 / 192,325 / 427,348 particles) peaked at 268.5 /
+# 318.2 / 445.7 MB: growth 544.4 and 542.4 bytes/particle, of which the 2D neighbour list (numerics.neighbour_list,
+# on by default) is 448 at its exact size (pair_list_bytes, counted on top): 94-96 for the rest (base 213.7 MB).
+# The rest was 211-216 before the snapshots went in pieces and the dead rows were shared (2026-12-20), 235-243
+# before the in-place sort and 331-344 before the single-precision snapshots. The check counts 100 (~5 % over
+# 96) over a 280 MB base; tests/sph/test_memory.py keeps the per-particle figures above a new measurement.
+PEAK_BYTES_PER_PARTICLE = 100
 PEAK_BASE_BYTES = 280_000_000
-# 3D (case.dimension = 3: a third row of positions, velocities and accelerations; 133-157 bytes/particle of
-# solver arrays with the cell list). Measured 2026-12-20 on the same machine, after the in-place sort, by
-# benchmarks/bench_memory.py --set case.dimension=3 (`ditchsim run`, 3 steps): hydrostatic with z walls
-# (tank.span 0.3) at 108,863 / 289,017 particles grew by 221.3 bytes/particle (base 209.7 MB), the dam break
-# between symmetry planes (tank.span 0.2) at 65,180 / 172,382 by 242.6 (base 210.2 MB); before the in-place
-# sort 249.5 and 275.4, and before the single-precision snapshots 330 and 355. The check counts 255 (~5 % over
-# the larger).
-PEAK_BYTES_PER_PARTICLE_3D = 255
+# 3D (case.dimension = 3: a third row of positions, velocities and accelerations; 115-117 bytes/particle of
+# solver arrays with the cell list). Measured 2026-12-21 on the same machine by benchmarks/bench_memory.py
+# --set case.dimension=3 (`ditchsim run`, 3 steps): hydrostatic with z walls (tank.span 0.3) at 108,863 / 289,017
+# particles grew by 119.2 bytes/particle (base 212.9 MB), the dam break between symmetry planes (tank.span 0.2)
+# at 146,048 / 288,426 / 718,796 by 118.9 and 128.8 (base 211.9 MB); the smaller hydrostatic tank of
+# tests/sph/test_memory.py, 37,188 -> 108,863 particles, by 138.0. Before the pieces and the shared rows 221 and
+# 243, before the in-place sort 249.5 and 275.4, before the single-precision snapshots 330 and 355. The check
+# counts 145 (~5 % over the largest).
+PEAK_BYTES_PER_PARTICLE_3D = 145
 
 
 def peak_memory_bytes(n: int, n_cells: int, shifting: bool = False, dim: int = 2, pair_bytes: int = 0) -> int:
     """The memory check's figure [bytes] for n particles on a grid of n_cells cells: the measured peak of a
-    run (PEAK_BASE_BYTES + PEAK_BYTES_PER_PARTICLE(_3D) per particle), plus the shifting arrays (one row per
-    axis), the 2D neighbour list's ``pair_bytes`` per particle (:func:`pair_list_bytes`) and the cell starts
-    (int64), which grow with the domain rather than the water."""
-    per = ((PEAK_BYTES_PER_PARTICLE_3D if dim == 3 else PEAK_BYTES_PER_PARTICLE) + (8 * dim if shifting else 0)
-           + pair_bytes)
-    return int(PEAK_BASE_BYTES + n * per + 8 * (n_cells + 1))
+    run (PEAK_BASE_BYTES + PEAK_BYTES_PER_PARTICLE(_3D) per particle), plus the 2D neighbour list's
+    ``pair_bytes`` per particle (:func:`pair_list_bytes`) and the cell starts (int32), which grow with the domain
+    rather than the water. ``shifting`` costs nothing: its displacements use the accelerations' rows."""
+    per = (PEAK_BYTES_PER_PARTICLE_3D if dim == 3 else PEAK_BYTES_PER_PARTICLE) + pair_bytes
+    return int(PEAK_BASE_BYTES + n * per + 4 * (n_cells + 1))
 
 
 def pair_list_bytes(case) -> int:

@@ -207,7 +207,7 @@ class CellList:
         self.cell = np.zeros(n, dtype=np.int32)
         self.cell_sorted = np.zeros(n, dtype=np.int32)
         self.order = np.zeros(n, dtype=np.int32)
-        self.cell_start = np.zeros(grid.n_cells + 1, dtype=np.int64)
+        self.cell_start = np.zeros(grid.n_cells + 1, dtype=np.int32 if n < 2**31 else np.int64)
 
     def build(self, pos: np.ndarray) -> np.ndarray:
         """Sort by cell the particles at ``pos`` (rows x, y[, z]); return ``order`` (old index of each sorted

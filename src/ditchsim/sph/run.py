@@ -266,7 +266,7 @@ class _Loop:
                 frac >= self.snap_targets[self.next_snap] - 1e-12
                 or (force_final and self.next_snap == len(self.snap_targets) - 1)):
             path = self.rd.snapshot(self.next_snap)
-            write_vtu(path, self.sim.snapshot_fields())
+            write_vtu(path, self.sim.snapshot_pieces())
             self.pvd.add(self.last["t"], path)
             self.next_snap += 1
 
@@ -274,7 +274,7 @@ class _Loop:
         """The blown-up state as snapshots/failure.vtu, to see where it went wrong (best effort)."""
         # a diagnostic aid must never hide the diagnostic itself
         with contextlib.suppress(Exception):
-            write_vtu(self.rd.snapshots / "failure.vtu", self.sim.snapshot_fields())
+            write_vtu(self.rd.snapshots / "failure.vtu", self.sim.snapshot_pieces())
 
     def checkpoint(self, wall_s: float, solver_s: float) -> None:
         self.sim.health()  # only a state that passed the health check becomes a checkpoint

@@ -14,6 +14,7 @@ run restored from :meth:`state_arrays` continues bit for bit.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,6 +44,24 @@ DENSITY_BOUNDS = (0.5, 2.0)
 MAX_EXCLUDED_FRACTION = 0.005
 # the state a checkpoint keeps: the rows of pos, vel, acc (x, y[, z]) under these names, then rho and drho
 _AXES = ("x", "y", "z")
+
+
+#: particles per chunk of the build's vectorised steps (its temporaries stay this small)
+_CHUNK = 1 << 18
+
+
+def _state_rows(dim: int, blocks: list[np.ndarray]) -> tuple[np.ndarray, tuple[int, int, int]]:
+    """The (n, dim) blocks (fluid, wall, body) as the state's (dim, n) position rows, and their counts. The list
+    is emptied as the blocks are copied, so that the caller's last reference to each goes with it."""
+    counts = tuple(len(b) for b in blocks)
+    pos = np.empty((dim, sum(counts)))
+    lo = 0
+    while blocks:
+        block = blocks.pop(0)
+        pos[:, lo:lo + len(block)] = block.T
+        lo += len(block)
+        del block
+    return pos, counts
 
 
 def _gather_columns(rows: np.ndarray, order: np.ndarray) -> np.ndarray:
@@ -147,35 +166,42 @@ class Simulation:
     The dimension is the layout's (2 or 3)."""
 
     def __init__(self, case, layout: Layout, scheme: SchemeConfig, c0_reason: str,
-                 fluid: np.ndarray, wall: np.ndarray, body: np.ndarray):
+                 fluid: np.ndarray | None = None, wall: np.ndarray | None = None, body: np.ndarray | None = None,
+                 *, pos: np.ndarray | None = None, counts: tuple[int, int, int] | None = None):
+        """The particles are the (n, dim) blocks ``fluid``, ``wall`` and ``body``, or ``pos`` (dim, n) in that order
+        with the blocks' ``counts`` (:meth:`from_case`: the state's rows are then the only copy of the lattice)."""
         self.case = case
         self.layout = layout
         self.scheme = scheme
         dim = self.dim = layout.dim
-        nf, nw, nb = len(fluid), len(wall), len(body)
+        if pos is None:
+            pos, counts = _state_rows(dim, [fluid, wall, body])
+        nf, nw, nb = counts
         n = nf + nw + nb
-        # the blocks go straight into the state rows (no concatenated copy: the build's peak memory)
-        self.pos = np.empty((dim, n))
-        for lo, block in zip((0, nf, nf + nw), (fluid, wall, body), strict=True):
-            self.pos[:, lo:lo + len(block)] = block.T
+        self.pos = pos
         self.vel = np.zeros((dim, n))
         self.rho = np.full(n, scheme.rho0)
         if scheme.gravity > 0.0 and nf:
-            depth_below = np.maximum(-self.pos[1, :nf], 0.0)
-            self.rho[:nf] = eos.density_array(scheme.rho0 * scheme.gravity * depth_below, scheme.rho0,
-                                              scheme.c0)
+            for lo in range(0, nf, _CHUNK):  # hydrostatic density, a chunk at a time (the build's peak memory)
+                hi = min(lo + _CHUNK, nf)
+                self.rho[lo:hi] = eos.density_array(scheme.rho0 * scheme.gravity
+                                                    * np.maximum(-self.pos[1, lo:hi], 0.0), scheme.rho0, scheme.c0)
         self.acc = np.zeros((dim, n))
         self.drho = np.zeros(n)
         self.p = np.zeros(n)
-        self.mu = np.zeros(n)
+        # rows that are dead part of each step share storage (memory, bit for bit the same numbers):
+        # max |mu_ij| is written by the momentum pass and read by the time step after drho was used (drift_density),
+        # and the next continuity pass writes drho again
+        self.mu = self.drho
         self.kind = np.empty(n, dtype=np.int8)
         self.kind[:nf], self.kind[nf:nf + nw], self.kind[nf + nw:] = FLUID, WALL, BODY
         self.pid = np.arange(n, dtype=np.int32)
-        # the sort permutes the state in place, one row at a time, through this one row (also viewed as int8 and
-        # int32 for kind and pid): 8 bytes per particle instead of a second copy of the state
-        self._scratch = np.zeros(n)
+        # the sort permutes the state in place, one row at a time, through one scratch row (also viewed as int8 and
+        # int32 for kind and pid), and shifting writes its displacements: both between the first kick and the
+        # momentum pass, while the accelerations are dead (the momentum pass writes them anew), so they use them
+        self._scratch = self.acc[0]
         if scheme.shifting:
-            self._shift = np.zeros((dim, n))
+            self._shift = self.acc
         self._rho_min = 0.0 if scheme.p_floor is None else float(eos.density_array(scheme.p_floor, scheme.rho0,
                                                                                    scheme.c0))
         d = layout.domain
@@ -257,8 +283,8 @@ class Simulation:
                               choice.c0, float(case.physics.gravity), float(num.artificial_viscosity) * visc,
                               float(num.density_diffusion), float(num.cfl), pf, bool(num.shifting),
                               layout.dim, float(num.wall_viscosity))
-        fluid, wall, body = all_particles(layout)
-        return cls(case, layout, scheme, choice.reason, fluid, wall, body)
+        pos, counts = _state_rows(layout.dim, list(all_particles(layout)))
+        return cls(case, layout, scheme, choice.reason, pos=pos, counts=counts)
 
     @staticmethod
     def estimate_memory(case) -> int:
@@ -282,10 +308,7 @@ class Simulation:
     def nbytes(self) -> int:
         """Bytes of the solver's own arrays (state, the sort's scratch row, cell list; ~BYTES_PER_PARTICLE each)
         and the 2D neighbour list."""
-        arrays = [self.pos, self.vel, self.rho, self.acc, self.drho, self.p, self.mu, self.kind, self.pid,
-                  self._scratch]
-        if hasattr(self, "_shift"):
-            arrays.append(self._shift)
+        arrays = [self.pos, self.vel, self.rho, self.acc, self.drho, self.p, self.kind, self.pid]  # mu = drho
         return (sum(a.nbytes for a in arrays) + self.cells.nbytes
                 + (self.pairs.nbytes if self.pairs is not None else 0))
 
@@ -314,10 +337,10 @@ class Simulation:
             s.c0, s.delta, s.rho0, s.gravity, drho, *rows))
 
     def _build_pairs(self) -> None:
-        """2D: the neighbour list of the sorted particles outside a step (its rates go to the scratch row: the
-        step's own continuity pass records the list and its rates)."""
+        """2D: the neighbour list of the sorted particles outside a step (its rates go to drho, which no one reads
+        before the step's own continuity pass records the list and its rates again)."""
         if self.pairs is not None:
-            self._record_pairs(self._scratch)
+            self._record_pairs(self.drho)
 
     def _apply_shifting(self, dt: float) -> None:
         """Particle shifting (module :mod:`ditchsim.sph.shifting`), then re-sort the shifted particles."""
@@ -462,14 +485,30 @@ class Simulation:
         return self.sample_pressure(self.probe_points())
 
     def snapshot_fields(self) -> dict[str, np.ndarray]:
-        """Particle fields in particle-id order, for VTU output."""
-        o = np.empty(len(self.pid), dtype=np.int32)  # particle-id order: pid is a permutation, o its inverse
-        o[self.pid] = np.arange(len(self.pid), dtype=np.int32)
-        if self.kind.max(initial=0) >= EXCLUDED_DENSITY:
-            o = o[self.kind[o] < EXCLUDED_DENSITY]  # excluded spray is out of the simulation and the pictures
-        return {"position": _gather_columns(self.pos, o), "velocity": _gather_columns(self.vel, o),
-                "pressure": self.p[o].astype(np.float32), "density": self.rho[o].astype(np.float32),
-                "kind": self.kind[o].astype(np.int32)}
+        """Particle fields in particle-id order, for VTU output (all particles at once)."""
+        return next(iter(self.snapshot_pieces(len(self.pid))))
+
+    def snapshot_pieces(self, size: int | None = None) -> Iterator[dict[str, np.ndarray]]:
+        """:meth:`snapshot_fields` as pieces of ``size`` particle ids each (default
+        :data:`ditchsim.io.vtu.PIECE_PARTICLES`), in id order, for :func:`ditchsim.io.vtu.write_vtu`: a snapshot
+        then holds one piece's fields at a time, and the inverse of the sort's permutation (4 bytes per particle)."""
+        if size is None:
+            from ditchsim.io.vtu import PIECE_PARTICLES as size
+        n = len(self.pid)
+        o = np.empty(n, dtype=np.int32)  # particle-id order: pid is a permutation, o its inverse
+        integrator.invert_permutation(self.pid, o)
+        spray = self.kind.max(initial=0) >= EXCLUDED_DENSITY
+        given = False
+        for lo in range(0, max(n, 1), max(int(size), 1)):
+            sel = o[lo:lo + size]
+            if spray:
+                sel = sel[self.kind[sel] < EXCLUDED_DENSITY]  # excluded spray is out of the simulation and pictures
+            if sel.size == 0 and (given or lo + size < n):
+                continue  # no empty pieces (but one, when there is nothing at all)
+            given = True
+            yield {"position": _gather_columns(self.pos, sel), "velocity": _gather_columns(self.vel, sel),
+                   "pressure": self.p[sel].astype(np.float32), "density": self.rho[sel].astype(np.float32),
+                   "kind": self.kind[sel].astype(np.int32)}
 
     @property
     def n_excluded(self) -> int:
