@@ -4,8 +4,8 @@ Run by hand (not by the test suite), one simulation after another:
 
     nice -n 10 .venv/bin/python validation/force_noise.py            # every run, the table, the figure
     nice -n 10 .venv/bin/python validation/force_noise.py --reuse    # reuse the runs in runs/force_noise/
-    .venv/bin/python validation/force_noise.py --study realisations --c0-factors 10,20 --remedies shifting \
-        --md docs/force-noise/realisations.md                     # studies 4-5 (~2 h on 2 cores)
+    .venv/bin/python validation/force_noise.py --study realisations --c0-factors 10,20 \
+        --remedies shifting,diffusion --md docs/force-noise/realisations.md   # studies 4-6 (~2.5 h on 2 cores)
 
 Every run goes through the Simulation API and records (t, depth, Fy) at every step. Over the linear range of
 :func:`ditchsim.post.fits.linear_window` it measures, with :func:`ditchsim.post.noise.force_noise`:
@@ -42,7 +42,8 @@ The studies:
    echo returns within the run) and the two means are compared: the sound speed's effect with the noise of
    one run averaged out. With ``--remedies shifting`` the same seeds run with particle shifting (delta+-SPH
    with the default density diffusion): how much it narrows one run's scatter, and how far it moves the
-   mean (a remedy that moves the mean is not a remedy of the noise alone);
+   mean (a remedy that moves the mean is not a remedy of the noise alone); ``--remedies diffusion`` runs them
+   with twice the delta-SPH density diffusion (0.2), which damps acoustic waves twice as fast;
 5. where on the face (the same runs): the body particles' vertical force summed in ``FACE_BINS`` bins along
    the lower face from the keel, and each bin's share of the mean force and of the residual about a smooth
    curve, beside the path of Wagner's spray root, (pi/2) y / sin(alpha) from the keel, over the window;
@@ -152,7 +153,9 @@ def plan() -> list[Spec]:
 
 
 #: study 4's remedies, run at the rule's c0 on the same seeds: name -> the --set overrides
-SEED_REMEDIES = {"shifting": ("numerics.shifting=true",)}
+#: (diffusion: twice the delta-SPH coefficient, 0.2, which damps an acoustic wave of wavenumber k at the rate
+#: delta h c0 k^2, twice as fast; Molteni & Colagrossi 2009 and Marrone et al. 2011 use 0.1)
+SEED_REMEDIES = {"shifting": ("numerics.shifting=true",), "diffusion": ("numerics.density_diffusion=0.2",)}
 
 
 def realisation_plan(c0_factors: tuple[float, ...] = (10.0,), remedies: tuple[str, ...] = ()) -> list[Spec]:
