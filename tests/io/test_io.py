@@ -142,6 +142,9 @@ def test_vtu_in_pieces_reads_back_as_one_snapshot(tmp_path):
     assert np.array_equal(c.points, a.points) and len(c.cells) == 1 and c.cells[0].type == "vertex"
     assert np.array_equal(c.cells[0].data.ravel(), np.arange(1000))
     assert not list(tmp_path.glob(".*"))  # no temporary piece file is left behind
+    with pytest.raises(ValueError, match="at least one piece"):
+        write_vtu(tmp_path / "none.vtu", iter([]))
+    assert not (tmp_path / "none.vtu").exists()
 
 def test_pvd_series(tmp_path):
     snaps = tmp_path / "snapshots"

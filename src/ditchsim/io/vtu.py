@@ -56,7 +56,7 @@ def write_vtu(path: str | os.PathLike[str],
     pieces = [fields] if isinstance(fields, Mapping) else fields
     target = Path(path)
     with atomic_path(target, suffix=".vtu") as tmp, open(tmp, "wb") as out:
-        tail = b""
+        tail = None
         for k, piece in enumerate(pieces):
             fd, name = tempfile.mkstemp(prefix=f".{target.name}.piece.", suffix=".vtu", dir=target.parent)
             os.close(fd)
@@ -65,6 +65,8 @@ def write_vtu(path: str | os.PathLike[str],
                 tail = _copy_piece(Path(name), out, k == 0)
             finally:
                 Path(name).unlink(missing_ok=True)
+        if tail is None:
+            raise ValueError(f"{target}: a snapshot needs at least one piece")
         out.write(tail)
 
 
