@@ -54,11 +54,11 @@ PEAK_BASE_BYTES = 280_000_000
 PEAK_BYTES_PER_PARTICLE_3D = 145
 
 
-def peak_memory_bytes(n: int, n_cells: int, shifting: bool = False, dim: int = 2, pair_bytes: int = 0) -> int:
+def peak_memory_bytes(n: int, n_cells: int, dim: int = 2, pair_bytes: int = 0) -> int:
     """The memory check's figure [bytes] for n particles on a grid of n_cells cells: the measured peak of a
     run (PEAK_BASE_BYTES + PEAK_BYTES_PER_PARTICLE(_3D) per particle), plus the 2D neighbour list's
     ``pair_bytes`` per particle (:func:`pair_list_bytes`) and the cell starts (int32), which grow with the domain
-    rather than the water. ``shifting`` costs nothing: its displacements use the accelerations' rows."""
+    rather than the water. Particle shifting adds nothing: its displacements use the accelerations' rows."""
     per = (PEAK_BYTES_PER_PARTICLE_3D if dim == 3 else PEAK_BYTES_PER_PARTICLE) + pair_bytes
     return int(PEAK_BASE_BYTES + n * per + 4 * (n_cells + 1))
 

@@ -260,8 +260,7 @@ class Simulation:
             "c0": scheme.c0, "c0_reason": c0_reason, "artificial_viscosity_effective": scheme.alpha,
             # the solver's own arrays, and the memory check's figure (the measured peak of a run, layout)
             "array_bytes": self.nbytes, "bytes_per_particle": self.nbytes / max(n, 1),
-            "memory_estimate_bytes": peak_memory_bytes(n, self.grid.n_cells, scheme.shifting, dim,
-                                                       pair_list_bytes(case)),
+            "memory_estimate_bytes": peak_memory_bytes(n, self.grid.n_cells, dim, pair_list_bytes(case)),
             "tank": (layout.tank_width, layout.tank_height) + ((layout.span,) if dim == 3 else ()),
             "dimension": dim,
             "n_layers": layout.n_layers, "mass_per_particle": scheme.mass,
@@ -293,8 +292,7 @@ class Simulation:
         about 1.3 to 1.9 x what :attr:`nbytes` counts: the solver's arrays alone), which the memory check compares
         with the machine's available memory."""
         lay = plan_layout(case)
-        return peak_memory_bytes(sum(count_particles(lay)), count_cells(lay), bool(case.numerics.shifting), lay.dim,
-                                 pair_list_bytes(case))
+        return peak_memory_bytes(sum(count_particles(lay)), count_cells(lay), lay.dim, pair_list_bytes(case))
 
     # the rows of the state, by name (views: in-place changes reach the state)
     x = property(lambda self: self.pos[0])
