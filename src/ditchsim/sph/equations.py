@@ -23,8 +23,9 @@ Gravity acts along -y (y up, in 2D and 3D). Fluid particles see every neighbour 
 dummies' extrapolated p and rho and their prescribed velocity. Body particles (kind 2) evaluate the same
 momentum sum over their FLUID neighbours only, without gravity: the pair terms are antisymmetric, so
 m sum_body a_b is exactly minus the force the body exerts on the fluid (Newton's third law), i.e. the force of
-the water on the body. Tank particles get no rates. Each particle writes only its own outputs (gather), so the
-passes are race-free and deterministic. ``error_model="numpy"`` drops Python's zero-division checks from the
+the water on the body. Tank particles get no rates. In :func:`rates` each particle writes only its own outputs
+(gather), so the passes are race-free and deterministic; :func:`symmetric_rates` (below) write to both particles
+of a pair, in blocks that never race. ``error_model="numpy"`` drops Python's zero-division checks from the
 hot loops (no division there can be by zero: r = 0 only for i = j, which is skipped); results are otherwise
 identical.
 
@@ -32,9 +33,24 @@ Positions, velocities and accelerations are structure-of-arrays rows ``pos[k]`` 
 dimension is a compile-time constant of each compiled pass (a closure variable, so the 3D terms do not exist
 in the 2D code): the 2D passes do exactly the arithmetic they did before 3D existed.
 
-Each pair's terms are written once (:func:`continuity_pair`, :func:`momentum_pair`) and inlined into two
+Each pair's terms are written once (:func:`continuity_pair`, :func:`momentum_pair`) and inlined into the
 drivers: the cell walk of :func:`rates` (2D and 3D), and in 2D :func:`listed_rates`, whose continuity pass
 records the neighbours it walks (:class:`ditchsim.sph.neighbours.PairList`) for the momentum pass to read.
+
+Symmetric passes (:func:`symmetric_rates`, the 3D solver's). Both sums are pair sums whose terms i and j share:
+v_ij . r_ij F_ij is the same for both, the momentum terms are equal and opposite, |mu_ij| is the same, and the
+diffusion term differs only by 1/rho_j against 1/rho_i. So each fluid pair is evaluated once, by the particle
+behind (the lower cell row, or the lower index in one row), which adds its share to both: half the distance
+tests and half the kernel evaluations of the gather. Walls and bodies own no pair: a fluid particle takes its
+wall and body neighbours, before and behind it, into its own sum (rows behind it that hold no wall or body
+particle are skipped in O(1), :func:`ditchsim.sph.neighbours.any_dummy`), a body particle gathers over its fluid
+neighbours as in :func:`rates`, and the mirror images in 3D symmetry planes are gathered too. A particle that
+writes to its neighbours races with the particles that write to them at the same time: the passes sweep blocks
+of 2 cell bands (planes in 3D, rows in 2D) by 4 cells in x in 6 phases, 2 colours of bands by 3 of x blocks,
+and no two blocks of one phase write to the same particle (writes reach 2 cells ahead, and across x 2 cells
+each side). Each particle's terms then arrive in an order fixed by the sorted state alone: the result is
+deterministic and the same for any number of threads, and equal to the gather's up to the order of the terms of
+each sum (a test compares the two within 1e-12, relative).
 """
 
 from __future__ import annotations
@@ -44,7 +60,18 @@ from functools import cache
 from numba import njit, prange
 
 from ditchsim.sph.kernels import f_of_q, w_const_dim
-from ditchsim.sph.neighbours import cell_coords, image_planes, largest, pair_offset, record_pair, row_span
+from ditchsim.sph.neighbours import (
+    SWEEP_PHASES,
+    any_dummy,
+    cell_coords,
+    image_planes,
+    largest,
+    pair_offset,
+    record_pair,
+    row_span,
+    sweep_block,
+    sweep_phase,
+)
 
 
 @njit(cache=True, inline="always")
@@ -297,5 +324,210 @@ def listed_rates():
             acc[0, i] = mass * sx
             acc[1, i] = mass * sy - (g if ki == 0 else 0.0)
             mu_max[i] = mumax
+
+    return continuity_rate, momentum_rate
+
+
+
+
+@njit(cache=True, inline="always")
+def segment(kimg, pz, row, cz, cy, seg, j0, j1, i):
+    """The part ``seg`` of the row range [j0, j1) that particle i walks in a symmetric pass: (start, end,
+    ahead). Ahead of i (its own cell row from i + 1, the rows above it in its plane, the planes above) lie the
+    pairs it owns; behind it (the rest of the 5 x 5 (x 5) window, its mirror images) it looks only for walls
+    and bodies. The own row has two parts (seg 0 behind, 1 ahead), every other row one (seg 1 is empty)."""
+    if kimg == 0 and pz == cz and row == cy:
+        return (j0, i, False) if seg == 0 else (i + 1, j1, True)
+    if seg == 1:
+        return j0, j0, False
+    return j0, j1, kimg == 0 and (pz > cz or (pz == cz and row > cy))
+
+
+@cache
+def symmetric_rates(dim: int):
+    """(continuity_rate, momentum_rate) for ``dim`` = 2 or 3 that evaluate every fluid pair once (module
+    docstring, "Symmetric passes"): the same sums as :func:`rates` up to the order of their terms."""
+    three = dim == 3
+    n_images = 3 if three else 1
+
+    @njit(cache=True, inline="always")
+    def continuity_owner(i, x, y, z, vx, vy, vz, rho, kind, cell, cell_start, dummies, ncx, ncy, ncz, h, kid,
+                         mass, c0, delta, rho0, g, drho, sym, lz, lo_cells, hi_cell0):
+        """Fluid particle i's pairs: its own sum, and its share of the fluid neighbours' ahead of it."""
+        support2 = 4.0 * h * h
+        inv_h = 1.0 / h
+        inv_h2 = inv_h * inv_h
+        wc = w_const_dim(h, kid, dim)
+        diff = 2.0 * delta * h * c0
+        hyd = rho0 * g / (c0 * c0)
+        xi, yi, zi = x[i], y[i], z[i]
+        vxi, vyi, vzi = vx[i], vy[i], vz[i]
+        rhoi = rho[i]
+        sd = 0.0
+        sdiff = 0.0
+        cx, cy, cz = cell_coords(cell[i], ncx, ncy)
+        for kimg in range(n_images):
+            p0, p1, zs, zsh = image_planes(kimg, cz, ncz, zi, 2.0 * h, sym, lz, lo_cells, hi_cell0)
+            for pz in range(p0, p1):
+                for row in range(max(cy - 2, 0), min(cy + 3, ncy)):
+                    j0, j1 = row_span(cell_start, ncx, pz * ncy + row, cx)
+                    for seg in range(2):
+                        a, e, ahead = segment(kimg, pz, row, cz, cy, seg, j0, j1, i)
+                        if kimg == 0 and not ahead and not any_dummy(dummies, a, e):
+                            continue  # fluid only, behind i: those pairs are theirs
+                        for j in range(a, e):
+                            fj = kind[j] == 0
+                            if fj and kimg == 0 and not ahead:
+                                continue
+                            dx, dy, dz, r2 = pair_offset(xi, yi, zi, x, y, z, j, zs, zsh, three)
+                            if r2 >= support2:
+                                continue
+                            f = f_of_q(r2 ** 0.5 * inv_h, wc, inv_h2, kid)
+                            if not (ahead and fj):  # a wall, a body or an image: i's sum only
+                                sd, sdiff = continuity_pair(sd, sdiff, j, f, dx, dy, dz, zs, vxi, vyi, vzi, rhoi,
+                                                            yi, vx, vy, vz, rho, y, kind, hyd, three)
+                                continue
+                            vr = (vxi - vx[j]) * dx + (vyi - vy[j]) * dy
+                            if three:
+                                vr += (vzi - vz[j]) * dz
+                            vr *= f
+                            rhoj = rho[j]
+                            tt = (rhoj - rhoi - hyd * (yi - y[j])) * f
+                            sd += vr
+                            sdiff -= tt / rhoj
+                            drho[j] += mass * (vr + diff * (tt / rhoi))
+        drho[i] += mass * (sd + diff * sdiff)
+
+    @njit(cache=True, inline="always")
+    def momentum_owner(i, ki, x, y, z, vx, vy, vz, rho, p, kind, cell, cell_start, dummies, ncx, ncy, ncz, h, kid,
+                       c0, alpha, alpha_wall, ax, ay, az, mu_max, sym, lz, lo_cells, hi_cell0):
+        """Particle i's pairs (fluid: its own sum and its share of the fluid neighbours' ahead of it; a body
+        particle: its sum over all its fluid neighbours), without the factor m."""
+        support2 = 4.0 * h * h
+        inv_h = 1.0 / h
+        inv_h2 = inv_h * inv_h
+        wc = w_const_dim(h, kid, dim)
+        eta2 = 0.01 * h * h
+        fi = ki == 0
+        xi, yi, zi = x[i], y[i], z[i]
+        vxi, vyi, vzi = vx[i], vy[i], vz[i]
+        rhoi = rho[i]
+        pri = p[i]
+        sx = 0.0
+        sy = 0.0
+        sz = 0.0
+        mumax = 0.0
+        cx, cy, cz = cell_coords(cell[i], ncx, ncy)
+        for kimg in range(n_images):
+            p0, p1, zs, zsh = image_planes(kimg, cz, ncz, zi, 2.0 * h, sym, lz, lo_cells, hi_cell0)
+            for pz in range(p0, p1):
+                for row in range(max(cy - 2, 0), min(cy + 3, ncy)):
+                    j0, j1 = row_span(cell_start, ncx, pz * ncy + row, cx)
+                    for seg in range(2):
+                        a, e, ahead = segment(kimg, pz, row, cz, cy, seg, j0, j1, i)
+                        ahead = ahead and fi  # a body particle owns no pair
+                        if fi and kimg == 0 and not ahead and not any_dummy(dummies, a, e):
+                            continue  # fluid only, behind i: those pairs are theirs
+                        for j in range(a, e):
+                            kj = kind[j]
+                            if fi:
+                                if kj == 0 and kimg == 0 and not ahead:
+                                    continue
+                            elif kj != 0:
+                                continue  # a body particle's fluid neighbours only
+                            dx, dy, dz, r2 = pair_offset(xi, yi, zi, x, y, z, j, zs, zsh, three)
+                            if r2 >= support2 or (j == i and kimg == 0):
+                                continue
+                            f = f_of_q(r2 ** 0.5 * inv_h, wc, inv_h2, kid)
+                            if not (ahead and kj == 0):  # a wall, a body or an image; a body's sum: i's only
+                                sx, sy, sz, mumax = momentum_pair(sx, sy, sz, mumax, j, f, dx, dy, dz, r2, zs, ki,
+                                                                  vxi, vyi, vzi, rhoi, pri, vx, vy, vz, rho, p,
+                                                                  kind, h, eta2, c0, alpha, alpha_wall, three)
+                                continue
+                            rhoj = rho[j]
+                            vr = (vxi - vx[j]) * dx + (vyi - vy[j]) * dy
+                            if three:
+                                vr += (vzi - vz[j]) * dz
+                            mu = h * vr / (r2 + eta2)
+                            pij = (pri + p[j]) / (rhoi * rhoj)
+                            if vr < 0.0:
+                                pij -= alpha * c0 * mu / (0.5 * (rhoi + rhoj))
+                                mu = -mu
+                            if mu > mumax:
+                                mumax = mu
+                            if mu > mu_max[j]:
+                                mu_max[j] = mu
+                            fac = pij * f
+                            fx = fac * dx
+                            fy = fac * dy
+                            sx -= fx
+                            sy -= fy
+                            ax[j] += fx
+                            ay[j] += fy
+                            if three:
+                                fz = fac * dz
+                                sz -= fz
+                                az[j] += fz
+        ax[i] += sx
+        ay[i] += sy
+        if three:
+            az[i] += sz
+        if mumax > mu_max[i]:
+            mu_max[i] = mumax
+
+    @njit(cache=True, fastmath=False, parallel=True, error_model="numpy")
+    def continuity_rate(pos, vel, rho, kind, cell, cell_start, dummies, ncx, ncy, ncz, h, kid, mass, c0, delta,
+                        rho0, g, drho, sym, lz, lo_cells, hi_cell0, n_threads):
+        """Fill drho [kg/m^3/s] of the fluid particles (0 elsewhere); ``dummies`` from
+        :func:`ditchsim.sph.neighbours.count_dummies` of the sorted kinds."""
+        x, y, z = pos[0], pos[1], pos[dim - 1]
+        vx, vy, vz = vel[0], vel[1], vel[dim - 1]
+        for i in prange(x.shape[0]):
+            drho[i] = 0.0
+        lines = ncy if three else 1  # cell rows per band
+        n_bands = ncz if three else ncy
+        for phase in range(SWEEP_PHASES):
+            n_blocks, nxx = sweep_phase(phase, ncx, n_bands)
+            for t in prange(n_threads):
+                for blk in range(t, n_blocks, n_threads):
+                    b0, b1, x0, x1 = sweep_block(phase, blk, nxx, ncx, n_bands)
+                    for line in range(b0 * lines, b1 * lines):
+                        for i in range(cell_start[line * ncx + x0], cell_start[line * ncx + x1]):
+                            if kind[i] == 0:
+                                continuity_owner(i, x, y, z, vx, vy, vz, rho, kind, cell, cell_start, dummies, ncx,
+                                                 ncy, ncz, h, kid, mass, c0, delta, rho0, g, drho, sym, lz,
+                                                 lo_cells, hi_cell0)
+
+    @njit(cache=True, fastmath=False, parallel=True, error_model="numpy")
+    def momentum_rate(pos, vel, rho, p, kind, cell, cell_start, dummies, ncx, ncy, ncz, h, kid, mass, c0, alpha,
+                      alpha_wall, g, acc, mu_max, sym, lz, lo_cells, hi_cell0, n_threads):
+        """Fill acc [m/s^2] of fluid and body particles and mu_max = max_j |mu_ij| [m/s] (time step)."""
+        x, y, z = pos[0], pos[1], pos[dim - 1]
+        vx, vy, vz = vel[0], vel[1], vel[dim - 1]
+        ax, ay, az = acc[0], acc[1], acc[dim - 1]
+        n = x.shape[0]
+        for i in prange(n):
+            for k in range(dim):
+                acc[k, i] = 0.0
+            mu_max[i] = 0.0
+        lines = ncy if three else 1
+        n_bands = ncz if three else ncy
+        for phase in range(SWEEP_PHASES):
+            n_blocks, nxx = sweep_phase(phase, ncx, n_bands)
+            for t in prange(n_threads):
+                for blk in range(t, n_blocks, n_threads):
+                    b0, b1, x0, x1 = sweep_block(phase, blk, nxx, ncx, n_bands)
+                    for line in range(b0 * lines, b1 * lines):
+                        for i in range(cell_start[line * ncx + x0], cell_start[line * ncx + x1]):
+                            ki = kind[i]
+                            if ki == 0 or ki == 2:  # not the tank walls, nor excluded spray
+                                momentum_owner(i, ki, x, y, z, vx, vy, vz, rho, p, kind, cell, cell_start, dummies,
+                                               ncx, ncy, ncz, h, kid, c0, alpha, alpha_wall, ax, ay, az, mu_max, sym,
+                                               lz, lo_cells, hi_cell0)
+        for i in prange(n):
+            for k in range(dim):
+                acc[k, i] *= mass
+            if kind[i] == 0:
+                acc[1, i] -= g
 
     return continuity_rate, momentum_rate

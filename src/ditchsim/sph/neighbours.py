@@ -16,7 +16,8 @@ neighbours within 2h, in the order the walk meets them, with the kernel gradient
 wall pressure and momentum passes read the list instead of walking the cells again (all three see the same
 positions, r^{n+1}: module :mod:`ditchsim.sph.integrator`). The sums run over the same neighbours in the same
 order with the same F, so the result is bit for bit that of the walk. In 3D a particle has about 4 times the
-neighbours, and the list would take 1.1-1.4 kB per particle: the 3D passes walk the cells.
+neighbours, and the list would take 1.1-1.4 kB per particle: the 3D passes walk the cells, each fluid pair
+once (:func:`ditchsim.sph.equations.symmetric_rates`, in the blocks of :func:`sweep_phase`).
 """
 
 from __future__ import annotations
@@ -299,3 +300,48 @@ class PairList:
     @property
     def nbytes(self) -> int:
         return self.nbr.nbytes + self.nbf.nbytes + self.count.nbytes
+
+
+
+#: the symmetric passes' blocks: 2 bands (cell planes in 3D, cell rows in 2D) by SWEEP_WIDTH cells in x
+SWEEP_WIDTH = 4
+SWEEP_PHASES = 6  # 2 colours of band pairs x 3 colours of x blocks
+
+
+@njit(cache=True, inline="always")
+def sweep_phase(phase, ncx, n_bands):
+    """(blocks in ``phase``, x blocks per band pair in it) of the symmetric passes' sweep: phase = 3 c + k takes
+    the band pairs 2 b + c and the x blocks 3 m + k (``n_bands`` cell planes in 3D, cell rows in 2D)."""
+    nzb = (n_bands + 1) // 2
+    nxb = (ncx + SWEEP_WIDTH - 1) // SWEEP_WIDTH
+    bc = phase // 3
+    xc = phase % 3
+    nz = (nzb - bc + 1) // 2 if nzb > bc else 0
+    nx = (nxb - xc + 2) // 3 if nxb > xc else 0
+    return nz * nx, nx
+
+
+@njit(cache=True, inline="always")
+def sweep_block(phase, k, nxx, ncx, n_bands):
+    """(band0, band1, x0, x1): the bands [band0, band1) and x cells [x0, x1) of block ``k`` of ``phase``."""
+    zb = phase // 3 + 2 * (k // nxx)
+    xb = phase % 3 + 3 * (k % nxx)
+    x0 = xb * SWEEP_WIDTH
+    return 2 * zb, min(2 * zb + 2, n_bands), x0, min(x0 + SWEEP_WIDTH, ncx)
+
+@njit(cache=True)
+def count_dummies(kind, out):
+    """out[k] = how many of the particles 0..k are not fluid (kind != 0): serial, exact."""
+    c = 0
+    for k in range(kind.shape[0]):
+        if kind[k] != 0:
+            c += 1
+        out[k] = c
+
+
+@njit(cache=True, inline="always")
+def any_dummy(dummies, j0, j1):
+    """Whether the sorted particles j0 .. j1 - 1 hold one that is not fluid (``dummies`` of :func:`count_dummies`)."""
+    if j1 <= j0:
+        return False
+    return dummies[j1 - 1] > (dummies[j0 - 1] if j0 > 0 else 0)

@@ -6,9 +6,11 @@ A step (:meth:`Simulation.step`) is the composition, in this order, of
 ``momentum_rate`` -> ``body_force`` -> ``kick`` -> free-body update -> ``stable_dt``
 (see :mod:`ditchsim.sph.integrator` for the scheme). In 2D the continuity pass also records each particle's
 neighbours, which the wall pressure and momentum passes read instead of walking the cells again
-(``numerics.neighbour_list``, :class:`ditchsim.sph.neighbours.PairList`; the same numbers bit for bit).
-Every kernel writes only its own particle's entries and every reduction is serial (or an exact max), so a
-run restored from :meth:`state_arrays` continues bit for bit.
+(``numerics.neighbour_list``, :class:`ditchsim.sph.neighbours.PairList`; the same numbers bit for bit). In 3D
+the continuity and momentum passes evaluate each fluid pair once and add it to both particles
+(:func:`ditchsim.sph.equations.symmetric_rates`), in blocks whose order the sorted state alone fixes. Every other
+kernel writes only its own particle's entries and every reduction is serial (or an exact max), so a run is the
+same for any number of threads, and one restored from :meth:`state_arrays` continues bit for bit.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from ditchsim.bodies.motion import motion_from_case
@@ -221,7 +224,9 @@ class Simulation:
         lz = layout.span if dim == 3 else 0.0
         self._mirror = (self._sym, lz, min(g.ncz, int((reach - g.z0) // g.size) + 1) if dim == 3 else 0,
                         max(0, int((lz - reach - g.z0) // g.size)) if dim == 3 else 0)
-        self._continuity_rate, self._momentum_rate = equations.rates(dim)
+        self._symmetric = dim == 3  # each fluid pair once (equations.symmetric_rates); 2D: the neighbour list
+        self._continuity_rate, self._momentum_rate = (equations.symmetric_rates(dim) if self._symmetric
+                                                      else equations.rates(dim))
         self._wall_pressure = boundary.wall_pressure(dim)
         # 2D: one neighbour search per step, read by the three passes (neighbours.PairList); 3D walks the cells
         use_list = dim == 2 and case.numerics.neighbour_list
@@ -326,6 +331,8 @@ class Simulation:
         i = s.view(np.int32)[:n]
         neighbours.gather_i4(self.pid, order, i)
         self.pid[:] = i
+        if self._symmetric:  # the cell list's unsorted cells are free until the next sort
+            neighbours.count_dummies(self.kind, self.cells.cell)
 
     def _record_pairs(self, drho: np.ndarray) -> None:
         """2D: the continuity pass over the cell walk into ``drho``, recording the neighbour list as it goes."""
@@ -355,6 +362,11 @@ class Simulation:
             self._record_pairs(self.drho)
             return
         s, g, c = self.scheme, self.grid, self.cells
+        if self._symmetric:
+            self._continuity_rate(self.pos, self.vel, self.rho, self.kind, c.cell_sorted, c.cell_start, c.cell,
+                                  g.ncx, g.ncy, g.ncz, s.h, s.kid, s.mass, s.c0, s.delta, s.rho0, s.gravity,
+                                  self.drho, *self._mirror, numba.get_num_threads())
+            return
         self._continuity_rate(self.pos, self.vel, self.rho, self.kind, c.cell_sorted, c.cell_start, g.ncx, g.ncy,
                               g.ncz, s.h, s.kid, s.mass, s.c0, s.delta, s.rho0, s.gravity, self.drho, *self._mirror)
 
@@ -381,6 +393,10 @@ class Simulation:
             q = self.pairs
             self._momentum_listed(self.pos, self.vel, self.rho, self.p, self.kind, q.nbr, q.nbf, q.count, s.h,
                                   s.mass, s.c0, s.alpha, s.alpha_wall, s.gravity, self.acc, self.mu)
+        elif self._symmetric:
+            self._momentum_rate(self.pos, self.vel, self.rho, self.p, self.kind, c.cell_sorted, c.cell_start, c.cell,
+                                g.ncx, g.ncy, g.ncz, s.h, s.kid, s.mass, s.c0, s.alpha, s.alpha_wall, s.gravity,
+                                self.acc, self.mu, *self._mirror, numba.get_num_threads())
         else:
             self._momentum_rate(self.pos, self.vel, self.rho, self.p, self.kind, c.cell_sorted, c.cell_start,
                                 g.ncx, g.ncy, g.ncz, s.h, s.kid, s.mass, s.c0, s.alpha, s.alpha_wall, s.gravity,
