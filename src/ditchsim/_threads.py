@@ -11,8 +11,9 @@ environment once, when it is loaded):
   list; it is never reached since workqueue always loads). A user's ``NUMBA_THREADING_LAYER`` (an explicit
   layer) or ``NUMBA_THREADING_LAYER_PRIORITY`` still wins.
 
-The layer changes no result: every kernel writes only its own particle's entries and every reduction is
-serial, and Numba's on-disk cache (``cache=True``) does not depend on the layer (tests/test_threading.py).
+The layer changes no result: every kernel writes only its own particle's entries, or (the 3D pair passes) to
+particles that no other thread writes to at the same time in an order fixed by the state, and every reduction
+is serial, and Numba's on-disk cache (``cache=True``) does not depend on the layer (tests/test_threading.py).
 GNU OpenMP is not fork-safe: a process that has run a parallel kernel must not fork (without exec) a child
 that runs one too; ditchsim never does (its subprocesses exec a fresh interpreter).
 """

@@ -24,8 +24,9 @@ SETUPS = {
 }
 
 
-def _passes(sim, n_threads):
-    """(drho, acc, mu) by the gather and by the symmetric passes from the simulation's present state."""
+def _passes(sim, threads=None, chunk=1):
+    """(drho, acc, mu) by the gather and by the symmetric passes from the simulation's present state, on
+    ``threads`` Numba threads (all when None), the blocks handed out ``chunk`` at a time (0: in equal shares)."""
     s, g, c, dim = sim.scheme, sim.grid, sim.cells, sim.dim
     mirror = sim._mirror if dim == 3 else (0, 0.0, 0, 0)
     dummies = np.zeros(len(sim.kind), dtype=np.int32)
@@ -34,12 +35,17 @@ def _passes(sim, n_threads):
     out = {}
     for name, (cont, mom) in (("gather", equations.rates(dim)), ("symmetric", equations.symmetric_rates(dim))):
         extra = () if name == "gather" else (dummies,)
-        tail = () if name == "gather" else (n_threads,)
-        drho, acc, mu = np.empty_like(sim.drho), np.empty_like(sim.acc), np.empty_like(sim.mu)
-        cont(sim.pos, sim.vel, sim.rho, sim.kind, c.cell_sorted, c.cell_start, *extra, g.ncx, g.ncy, g.ncz, s.h,
-             s.kid, s.mass, s.c0, s.delta, s.rho0, s.gravity, drho, *mirror, *tail)
-        mom(sim.pos, sim.vel, sim.rho, sim.p, sim.kind, c.cell_sorted, c.cell_start, *extra, g.ncx, g.ncy, g.ncz,
-            s.h, s.kid, s.mass, s.c0, s.alpha, s.alpha_wall, s.gravity, acc, mu, *mirror, *tail)
+        drho, acc, mu = np.full_like(sim.drho, np.nan), np.full_like(sim.acc, np.nan), np.full_like(sim.mu, np.nan)
+        before = numba.get_num_threads()
+        numba.set_num_threads(threads or numba.config.NUMBA_NUM_THREADS)
+        try:
+            with numba.parallel_chunksize(chunk):
+                cont(sim.pos, sim.vel, sim.rho, sim.kind, c.cell_sorted, c.cell_start, *extra, g.ncx, g.ncy, g.ncz,
+                     s.h, s.kid, s.mass, s.c0, s.delta, s.rho0, s.gravity, drho, *mirror)
+                mom(sim.pos, sim.vel, sim.rho, sim.p, sim.kind, c.cell_sorted, c.cell_start, *extra, g.ncx, g.ncy,
+                    g.ncz, s.h, s.kid, s.mass, s.c0, s.alpha, s.alpha_wall, s.gravity, acc, mu, *mirror)
+        finally:
+            numba.set_num_threads(before)
         out[name] = (drho, acc, mu)
     return out
 
@@ -54,7 +60,7 @@ def test_symmetric_passes_equal_the_gather_to_round_off(setup):
     assert (sim.kind == 1).any() and (sim.kind == 2).any()
     if sim.dim == 3:
         assert sim._sym and (sim.pos[2][sim.kind == 0] < 2.0 * sim.scheme.h).any()  # images in the sums
-    res = _passes(sim, numba.get_num_threads())
+    res = _passes(sim)
     (d_g, a_g, m_g), (d_s, a_s, m_s) = res["gather"], res["symmetric"]
     assert np.abs(d_g).max() > 0.0 and np.abs(a_g[:, sim.kind == 2]).max() > 0.0
     np.testing.assert_allclose(d_s, d_g, rtol=0.0, atol=1e-12 * np.abs(d_g).max())
@@ -67,15 +73,16 @@ def test_symmetric_passes_equal_the_gather_to_round_off(setup):
 
 def test_symmetric_passes_do_not_depend_on_how_the_blocks_are_shared():
     """The blocks of a phase never write to the same particle, and each particle's terms arrive in an order
-    the sorted state fixes: 1, 2 or 3 block queues give the same numbers bit for bit."""
+    the sorted state fixes: one thread, or all, with the blocks handed out one at a time or in equal shares,
+    give the same numbers bit for bit."""
     name, sets, steps = SETUPS["3d plate at a symmetry plane"]
     sim = Simulation.from_case(load_case(name, sets))
     for _ in range(steps):
         sim.step()
     sim._pressures()
-    ref = _passes(sim, 1)["symmetric"]
-    for n_threads in (2, 3):
-        for a, b in zip(_passes(sim, n_threads)["symmetric"], ref, strict=True):
+    ref = _passes(sim, threads=1)["symmetric"]
+    for threads, chunk in ((None, 1), (None, 0), (1, 0)):
+        for a, b in zip(_passes(sim, threads, chunk)["symmetric"], ref, strict=True):
             np.testing.assert_array_equal(a, b)
 
 

@@ -48,7 +48,9 @@ neighbours as in :func:`rates`, and the mirror images in 3D symmetry planes are 
 writes to its neighbours races with the particles that write to them at the same time: the passes sweep blocks
 of 2 cell bands (planes in 3D, rows in 2D) by 4 cells in x in 6 phases, 2 colours of bands by 3 of x blocks,
 and no two blocks of one phase write to the same particle (writes reach 2 cells ahead, and across x 2 cells
-each side). Each particle's terms then arrive in an order fixed by the sorted state alone: the result is
+each side); the blocks go to the threads one at a time (:class:`ditchsim.sph.simulation.Simulation` runs the
+passes under a parallel chunk size of 1), since they hold unequal shares of the water. Each particle's terms
+then arrive in an order fixed by the sorted state alone: the result is
 deterministic and the same for any number of threads, and equal to the gather's up to the order of the terms of
 each sum (a test compares the two within 1e-12, relative).
 """
@@ -477,36 +479,35 @@ def symmetric_rates(dim: int):
 
     @njit(cache=True, fastmath=False, parallel=True, error_model="numpy")
     def continuity_rate(pos, vel, rho, kind, cell, cell_start, dummies, ncx, ncy, ncz, h, kid, mass, c0, delta,
-                        rho0, g, drho, sym, lz, lo_cells, hi_cell0, n_threads):
+                        rho0, g, drho, sym, lz, lo_cells, hi_cell0):
         """Fill drho [kg/m^3/s] of the fluid particles (0 elsewhere); ``dummies`` from
         :func:`ditchsim.sph.neighbours.count_dummies` of the sorted kinds."""
         x, y, z = pos[0], pos[1], pos[dim - 1]
         vx, vy, vz = vel[0], vel[1], vel[dim - 1]
-        for i in prange(x.shape[0]):
+        for i in range(x.shape[0]):  # serial: run under a chunk size of 1 (Simulation), for the blocks' prange
             drho[i] = 0.0
         lines = ncy if three else 1  # cell rows per band
         n_bands = ncz if three else ncy
         for phase in range(SWEEP_PHASES):
             n_blocks, nxx = sweep_phase(phase, ncx, n_bands)
-            for t in prange(n_threads):
-                for blk in range(t, n_blocks, n_threads):
-                    b0, b1, x0, x1 = sweep_block(phase, blk, nxx, ncx, n_bands)
-                    for line in range(b0 * lines, b1 * lines):
-                        for i in range(cell_start[line * ncx + x0], cell_start[line * ncx + x1]):
-                            if kind[i] == 0:
-                                continuity_owner(i, x, y, z, vx, vy, vz, rho, kind, cell, cell_start, dummies, ncx,
-                                                 ncy, ncz, h, kid, mass, c0, delta, rho0, g, drho, sym, lz,
-                                                 lo_cells, hi_cell0)
+            for blk in prange(n_blocks):  # dynamic: blocks hold unequal shares of the water
+                b0, b1, x0, x1 = sweep_block(phase, blk, nxx, ncx, n_bands)
+                for line in range(b0 * lines, b1 * lines):
+                    for i in range(cell_start[line * ncx + x0], cell_start[line * ncx + x1]):
+                        if kind[i] == 0:
+                            continuity_owner(i, x, y, z, vx, vy, vz, rho, kind, cell, cell_start, dummies, ncx,
+                                             ncy, ncz, h, kid, mass, c0, delta, rho0, g, drho, sym, lz,
+                                             lo_cells, hi_cell0)
 
     @njit(cache=True, fastmath=False, parallel=True, error_model="numpy")
     def momentum_rate(pos, vel, rho, p, kind, cell, cell_start, dummies, ncx, ncy, ncz, h, kid, mass, c0, alpha,
-                      alpha_wall, g, acc, mu_max, sym, lz, lo_cells, hi_cell0, n_threads):
+                      alpha_wall, g, acc, mu_max, sym, lz, lo_cells, hi_cell0):
         """Fill acc [m/s^2] of fluid and body particles and mu_max = max_j |mu_ij| [m/s] (time step)."""
         x, y, z = pos[0], pos[1], pos[dim - 1]
         vx, vy, vz = vel[0], vel[1], vel[dim - 1]
         ax, ay, az = acc[0], acc[1], acc[dim - 1]
         n = x.shape[0]
-        for i in prange(n):
+        for i in range(n):  # serial, as in continuity_rate
             for k in range(dim):
                 acc[k, i] = 0.0
             mu_max[i] = 0.0
@@ -514,17 +515,16 @@ def symmetric_rates(dim: int):
         n_bands = ncz if three else ncy
         for phase in range(SWEEP_PHASES):
             n_blocks, nxx = sweep_phase(phase, ncx, n_bands)
-            for t in prange(n_threads):
-                for blk in range(t, n_blocks, n_threads):
-                    b0, b1, x0, x1 = sweep_block(phase, blk, nxx, ncx, n_bands)
-                    for line in range(b0 * lines, b1 * lines):
-                        for i in range(cell_start[line * ncx + x0], cell_start[line * ncx + x1]):
-                            ki = kind[i]
-                            if ki == 0 or ki == 2:  # not the tank walls, nor excluded spray
-                                momentum_owner(i, ki, x, y, z, vx, vy, vz, rho, p, kind, cell, cell_start, dummies,
-                                               ncx, ncy, ncz, h, kid, c0, alpha, alpha_wall, ax, ay, az, mu_max, sym,
-                                               lz, lo_cells, hi_cell0)
-        for i in prange(n):
+            for blk in prange(n_blocks):  # dynamic: blocks hold unequal shares of the water
+                b0, b1, x0, x1 = sweep_block(phase, blk, nxx, ncx, n_bands)
+                for line in range(b0 * lines, b1 * lines):
+                    for i in range(cell_start[line * ncx + x0], cell_start[line * ncx + x1]):
+                        ki = kind[i]
+                        if ki == 0 or ki == 2:  # not the tank walls, nor excluded spray
+                            momentum_owner(i, ki, x, y, z, vx, vy, vz, rho, p, kind, cell, cell_start, dummies,
+                                           ncx, ncy, ncz, h, kid, c0, alpha, alpha_wall, ax, ay, az, mu_max, sym,
+                                           lz, lo_cells, hi_cell0)
+        for i in range(n):
             for k in range(dim):
                 acc[k, i] *= mass
             if kind[i] == 0:

@@ -363,9 +363,10 @@ class Simulation:
             return
         s, g, c = self.scheme, self.grid, self.cells
         if self._symmetric:
-            self._continuity_rate(self.pos, self.vel, self.rho, self.kind, c.cell_sorted, c.cell_start, c.cell,
-                                  g.ncx, g.ncy, g.ncz, s.h, s.kid, s.mass, s.c0, s.delta, s.rho0, s.gravity,
-                                  self.drho, *self._mirror, numba.get_num_threads())
+            with numba.parallel_chunksize(1):  # one block at a time to each free thread
+                self._continuity_rate(self.pos, self.vel, self.rho, self.kind, c.cell_sorted, c.cell_start, c.cell,
+                                      g.ncx, g.ncy, g.ncz, s.h, s.kid, s.mass, s.c0, s.delta, s.rho0, s.gravity,
+                                      self.drho, *self._mirror)
             return
         self._continuity_rate(self.pos, self.vel, self.rho, self.kind, c.cell_sorted, c.cell_start, g.ncx, g.ncy,
                               g.ncz, s.h, s.kid, s.mass, s.c0, s.delta, s.rho0, s.gravity, self.drho, *self._mirror)
@@ -394,9 +395,10 @@ class Simulation:
             self._momentum_listed(self.pos, self.vel, self.rho, self.p, self.kind, q.nbr, q.nbf, q.count, s.h,
                                   s.mass, s.c0, s.alpha, s.alpha_wall, s.gravity, self.acc, self.mu)
         elif self._symmetric:
-            self._momentum_rate(self.pos, self.vel, self.rho, self.p, self.kind, c.cell_sorted, c.cell_start, c.cell,
-                                g.ncx, g.ncy, g.ncz, s.h, s.kid, s.mass, s.c0, s.alpha, s.alpha_wall, s.gravity,
-                                self.acc, self.mu, *self._mirror, numba.get_num_threads())
+            with numba.parallel_chunksize(1):
+                self._momentum_rate(self.pos, self.vel, self.rho, self.p, self.kind, c.cell_sorted, c.cell_start,
+                                    c.cell, g.ncx, g.ncy, g.ncz, s.h, s.kid, s.mass, s.c0, s.alpha, s.alpha_wall,
+                                    s.gravity, self.acc, self.mu, *self._mirror)
         else:
             self._momentum_rate(self.pos, self.vel, self.rho, self.p, self.kind, c.cell_sorted, c.cell_start,
                                 g.ncx, g.ncy, g.ncz, s.h, s.kid, s.mass, s.c0, s.alpha, s.alpha_wall, s.gravity,
