@@ -330,19 +330,26 @@ def listed_rates():
     return continuity_rate, momentum_rate
 
 
-
-
 @njit(cache=True, inline="always")
-def segment(kimg, pz, row, cz, cy, seg, j0, j1, i):
-    """The part ``seg`` of the row range [j0, j1) that particle i walks in a symmetric pass: (start, end,
-    ahead). Ahead of i (its own cell row from i + 1, the rows above it in its plane, the planes above) lie the
-    pairs it owns; behind it (the rest of the 5 x 5 (x 5) window, its mirror images) it looks only for walls
-    and bodies. The own row has two parts (seg 0 behind, 1 ahead), every other row one (seg 1 is empty)."""
+def segment(kimg, pz, row, cz, cy, seg, j0, j1, i, owner, dummies):
+    """The part ``seg`` of the row range [j0, j1) that particle i walks in a symmetric pass: (start, end, ahead,
+    walls_only). Ahead of an ``owner`` (a fluid particle: its own cell row from i + 1, the rows above it in its
+    plane, the planes above) lie the pairs it owns; behind it (the rest of the 5 x 5 (x 5) window) it looks only
+    for walls and bodies, and a range behind it that holds none (:func:`ditchsim.sph.neighbours.any_dummy`) is
+    empty. Mirror images, and every neighbour of a particle that owns no pair (a body's), are its own sum only.
+    The own row has two parts (seg 0 behind, 1 ahead), every other row one (seg 1 is empty)."""
     if kimg == 0 and pz == cz and row == cy:
-        return (j0, i, False) if seg == 0 else (i + 1, j1, True)
-    if seg == 1:
-        return j0, j0, False
-    return j0, j1, kimg == 0 and (pz > cz or (pz == cz and row > cy))
+        a, e, ahead = (j0, i, False) if seg == 0 else (i + 1, j1, True)
+    elif seg == 1:
+        return j0, j0, False, False
+    else:
+        a, e, ahead = j0, j1, kimg == 0 and (pz > cz or (pz == cz and row > cy))
+    if not owner:
+        return a, e, False, False
+    walls_only = kimg == 0 and not ahead
+    if walls_only and not any_dummy(dummies, a, e):
+        return a, a, False, True
+    return a, e, ahead, walls_only
 
 
 @cache
@@ -374,13 +381,11 @@ def symmetric_rates(dim: int):
                 for row in range(max(cy - 2, 0), min(cy + 3, ncy)):
                     j0, j1 = row_span(cell_start, ncx, pz * ncy + row, cx)
                     for seg in range(2):
-                        a, e, ahead = segment(kimg, pz, row, cz, cy, seg, j0, j1, i)
-                        if kimg == 0 and not ahead and not any_dummy(dummies, a, e):
-                            continue  # fluid only, behind i: those pairs are theirs
+                        a, e, ahead, walls_only = segment(kimg, pz, row, cz, cy, seg, j0, j1, i, True, dummies)
                         for j in range(a, e):
                             fj = kind[j] == 0
-                            if fj and kimg == 0 and not ahead:
-                                continue
+                            if fj and walls_only:
+                                continue  # a fluid pair behind i: the other particle's
                             dx, dy, dz, r2 = pair_offset(xi, yi, zi, x, y, z, j, zs, zsh, three)
                             if r2 >= support2:
                                 continue
@@ -426,16 +431,12 @@ def symmetric_rates(dim: int):
                 for row in range(max(cy - 2, 0), min(cy + 3, ncy)):
                     j0, j1 = row_span(cell_start, ncx, pz * ncy + row, cx)
                     for seg in range(2):
-                        a, e, ahead = segment(kimg, pz, row, cz, cy, seg, j0, j1, i)
-                        ahead = ahead and fi  # a body particle owns no pair
-                        if fi and kimg == 0 and not ahead and not any_dummy(dummies, a, e):
-                            continue  # fluid only, behind i: those pairs are theirs
+                        a, e, ahead, walls_only = segment(kimg, pz, row, cz, cy, seg, j0, j1, i, fi, dummies)
                         for j in range(a, e):
                             kj = kind[j]
-                            if fi:
-                                if kj == 0 and kimg == 0 and not ahead:
-                                    continue
-                            elif kj != 0:
+                            if kj == 0 and walls_only:
+                                continue  # a fluid pair behind i: the other particle's
+                            if not fi and kj != 0:
                                 continue  # a body particle's fluid neighbours only
                             dx, dy, dz, r2 = pair_offset(xi, yi, zi, x, y, z, j, zs, zsh, three)
                             if r2 >= support2 or (j == i and kimg == 0):

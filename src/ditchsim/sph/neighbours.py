@@ -302,7 +302,6 @@ class PairList:
         return self.nbr.nbytes + self.nbf.nbytes + self.count.nbytes
 
 
-
 #: the symmetric passes' blocks: 2 bands (cell planes in 3D, cell rows in 2D) by SWEEP_WIDTH cells in x
 SWEEP_WIDTH = 4
 SWEEP_PHASES = 6  # 2 colours of band pairs x 3 colours of x blocks
@@ -328,6 +327,7 @@ def sweep_block(phase, k, nxx, ncx, n_bands):
     xb = phase % 3 + 3 * (k % nxx)
     x0 = xb * SWEEP_WIDTH
     return 2 * zb, min(2 * zb + 2, n_bands), x0, min(x0 + SWEEP_WIDTH, ncx)
+
 
 @njit(cache=True)
 def count_dummies(kind, out):
