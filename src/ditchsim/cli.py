@@ -20,6 +20,7 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # help text is plain: its units in brackets, [m] or [m/s], are not Rich markup
 )
 
 
@@ -54,6 +55,21 @@ def _register() -> None:
 
 
 _register()
+
+
+def _short_helps(t: typer.Typer) -> None:
+    """A command's line in its group's list is its docstring's first paragraph: click would cut it at the first
+    full stop, which in "(Eq. 14)" is not the end of a sentence."""
+    for info in t.registered_commands:
+        doc = info.help or (info.callback.__doc__ if info.callback else None)
+        if info.short_help is None and doc:
+            info.short_help = " ".join(doc.strip().split("\n\n")[0].split())
+    for group in t.registered_groups:
+        if group.typer_instance is not None:
+            _short_helps(group.typer_instance)
+
+
+_short_helps(app)
 
 
 def _pydantic_line(exc: Exception) -> str:
@@ -92,13 +108,26 @@ def main(argv: list[str] | None = None) -> None:
         raise SystemExit(3) from None
     except typer.Exit as exc:
         raise SystemExit(exc.exit_code) from None
-    except (typer.Abort, KeyboardInterrupt):
+    except (typer.Abort, KeyboardInterrupt) as exc:
+        if isinstance(exc.__cause__, EOFError):  # click reports an EOFError as an abort: a file ended early
+            print(f"ditchsim: error: a file or the input ended early ({exc.__cause__ or 'EOFError'})",
+                  file=sys.stderr)
+            raise SystemExit(2) from None
         print(_INTERRUPTED, file=sys.stderr)
         raise SystemExit(130) from None
+    except OSError as exc:  # a path the user gave that cannot be written or read (a file in the way, a folder)
+        where = f"{exc.filename!r}: " if exc.filename else ""
+        print(f"ditchsim: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        raise SystemExit(2) from None
     except Exception as exc:
         # usage errors of the (vendored) click under Typer: unknown command or option, bad option value
         if hasattr(exc, "format_message") and hasattr(exc, "exit_code"):
-            print(f"ditchsim: error: {exc.format_message()}", file=sys.stderr)
+            message = exc.format_message()
+            if type(exc).__name__ == "NoArgsIsHelpError" or not message:  # no arguments: the help, as asked
+                if message:
+                    print(message)
+                raise SystemExit(0) from None
+            print(f"ditchsim: error: {message}", file=sys.stderr)
             raise SystemExit(2) from None
         raise
     if rc == 130:  # Typer turns Ctrl-C (KeyboardInterrupt) into exit code 130

@@ -180,7 +180,8 @@ _CP_GAP = ("measured 2026-12-15 at dx = 0.005 m: the time-averaged Cp peak overs
            "(measured 2026-12-20). Not how it is sampled, and close to the wall: at 30 deg the first body layer's "
            "own (Adami) pressure peaks at 9.97, and 1.5 dx into the water, along the face's normal, the peak is "
            "6.95 at z/(V t) = 0.52 (measured 2026-12-21): the overshoot lies within about 1.5 dx of the wall near "
-           "the spray root. Not yet understood; the criterion stays at 10 %")
+           "the spray root. Nor does it fall with the spacing: at dx = 0.01 m the 30 deg peak is 8.71 at z/(V t) = "
+           "0.40, 9.25 at 0.005 m (measured 2026-12-21). Not yet understood; the criterion stays at 10 %")
 
 
 @pytest.mark.parametrize("deadrise", [10.0, pytest.param(20.0, marks=pytest.mark.xfail(strict=True, reason=_CP_GAP)),

@@ -12,6 +12,7 @@ key, the value and what is allowed.
 from __future__ import annotations
 
 import hashlib
+import os
 import tomllib
 from collections.abc import Iterable
 from pathlib import Path
@@ -283,8 +284,19 @@ def load_case(name_or_path: str | Path, overrides: Iterable[str] = ()) -> Case:
         or bare words (``auto``); setting ``run.until_time`` drops ``run.until_depth`` and vice versa.
     """
     p, data = _read(name_or_path)
+    _anchor_mesh_file(data, p.parent)  # a file's body.file is relative to the file
     data = _apply_overrides(data, overrides)
+    _anchor_mesh_file(data, Path.cwd())  # one typed with --set is relative to where it was typed
     return validate_case(data, source=p.name)
+
+
+def _anchor_mesh_file(data: dict[str, Any], base: Path) -> None:
+    """Make a relative ``body.file`` absolute from ``base``, so that the resolved case a run writes (and its
+    resume, and ``ditchsim plot``) finds the surface from any working directory."""
+    body = data.get("body")
+    f = body.get("file") if isinstance(body, dict) else None
+    if isinstance(f, str) and f.strip() and not Path(f).expanduser().is_absolute():
+        body["file"] = os.path.abspath(os.path.join(base, os.path.expanduser(f)))
 
 
 def dump_case(case: Case) -> str:

@@ -61,11 +61,20 @@ def _none_word(v: Any) -> Any:
 class CaseSection(_Section):
     """``[case]``: identification of the case."""
 
-    name: str = _field(..., "Case name, used for the default run directory", min_length=1)
+    name: str = _field(..., "Case name, used for the default run directory runs/NAME (a plain name: no "
+                       "folder separators, not starting with a dot)", min_length=1)
     description: str = _field("", "One-line description, shown by `ditchsim cases`")
     dimension: Literal[2, 3] = _field(
         2, "Spatial dimension of the SPH model: 2 (plane strain, forces per metre of span) or 3 (x forward, y up, "
            "z along the span; forces in N; body.shape none, plate or wedge)")
+
+    @field_validator("name")
+    @classmethod
+    def _plain_name(cls, v: str) -> str:
+        if "/" in v or "\\" in v or v.startswith(".") or not v.isprintable():
+            raise ValueError("must be a plain name (it names the run directory runs/NAME): no '/' or '\\', "
+                             "not starting with '.'")
+        return v
 
 
 def _positive_or_word(v: Any, word: str) -> Any:

@@ -28,8 +28,16 @@ def atomic_path(path: str | os.PathLike[str], suffix: str | None = None) -> Iter
 
     ``suffix`` (default: the target's) matters for writers that pick the format from the extension.
     """
+    from ditchsim.errors import InputError
+
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
+    if target.is_dir():
+        raise InputError(f"{os.fspath(target)!r} is a directory: give a file name to write")
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{os.fspath(target)!r}: cannot create its folder {os.fspath(target.parent)!r} "
+                         f"({exc.strerror or exc})") from None
     sfx = target.suffix if suffix is None else suffix
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=sfx, dir=target.parent)
     # mkstemp makes the file private (0600); a user's output gets the usual permissions of a new file
@@ -75,7 +83,14 @@ def save_figure(fig, path: str | os.PathLike[str], dpi: int = 120) -> Path:
 
     target = Path(path)
     fig.tight_layout()
+    fmt = target.suffix.lstrip(".").lower() or "png"
+    if fmt not in fig.canvas.get_supported_filetypes():
+        plt.close(fig)
+        from ditchsim.errors import InputError
+
+        raise InputError(f"{os.fspath(target)!r}: Matplotlib cannot write a {fmt!r} figure (use one of "
+                         f"{', '.join(sorted(fig.canvas.get_supported_filetypes()))})")
     with atomic_path(target, suffix=target.suffix or ".png") as tmp:
-        fig.savefig(tmp, format=(target.suffix.lstrip(".") or "png"), dpi=dpi)
+        fig.savefig(tmp, format=fmt, dpi=dpi)
     plt.close(fig)
     return target

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -18,7 +19,8 @@ import numpy as np
 from ditchsim.errors import InputError
 from ditchsim.io.atomic import atomic_path
 
-__all__ = ["Checkpoint", "latest_checkpoint", "load_checkpoint", "save_checkpoint"]
+__all__ = ["Checkpoint", "UnreadableCheckpoint", "checkpoint_files", "latest_checkpoint", "load_checkpoint",
+           "save_checkpoint"]
 
 _META = "__meta__"
 _PREFIX = "checkpoint_"
@@ -55,18 +57,38 @@ def save_checkpoint(directory: str | os.PathLike[str], step: int, arrays: dict[s
     return target
 
 
+def checkpoint_files(directory: str | os.PathLike[str]) -> list[Path]:
+    """The checkpoint files in ``directory``, newest first (none when it holds none or is not a directory)."""
+    d = Path(directory)
+    if not d.is_dir():
+        return []
+    return sorted((f for f in d.glob(f"{_PREFIX}*.npz") if f.is_file()), reverse=True)
+
+
 def latest_checkpoint(directory: str | os.PathLike[str]) -> Path | None:
     """The newest checkpoint file in ``directory`` (None when there is none)."""
-    files = sorted(Path(directory).glob(f"{_PREFIX}*.npz"))
-    return files[-1] if files else None
+    files = checkpoint_files(directory)
+    return files[0] if files else None
+
+
+class UnreadableCheckpoint(InputError):
+    """A checkpoint file that cannot be read (empty, truncated, not a checkpoint): an older one may serve."""
 
 
 def load_checkpoint(path: str | os.PathLike[str], expected_hash: str | None = None) -> Checkpoint:
-    """Read a checkpoint; with ``expected_hash``, refuse one written for a different case (InputError)."""
+    """Read a checkpoint; with ``expected_hash``, refuse one written for a different case (InputError).
+
+    A file that cannot be read as a checkpoint raises :class:`UnreadableCheckpoint`, naming it and why."""
     p = Path(path)
-    with np.load(p, allow_pickle=False) as z:
-        arrays = {k: z[k] for k in z.files if k != _META}
-        meta = json.loads(str(z[_META][()]))
+    try:
+        with np.load(p, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files if k != _META}
+            meta = json.loads(str(z[_META][()]))
+        if not isinstance(meta, dict):
+            raise ValueError("its metadata is not a table")
+    except (OSError, EOFError, ValueError, KeyError, zipfile.BadZipFile) as exc:
+        why = (str(exc) or type(exc).__name__).split(". ")[0]  # numpy's first sentence says what it found
+        raise UnreadableCheckpoint(f"checkpoint {p.name} cannot be read as a checkpoint ({why})") from None
     if expected_hash is not None and meta.get("case_hash") != expected_hash:
         raise InputError(f"--resume: checkpoint {p.name} was written for a different case "
                          f"(hash {str(meta.get('case_hash'))[:12]} vs {expected_hash[:12]}); only [run] keys "

@@ -76,10 +76,22 @@ class RunDir:
         return self.path / "plots"
 
     def prepare(self, fresh: bool) -> RunDir:
-        """Create the folders; for a fresh run, remove the outputs of an earlier run in the same place."""
+        """Create the folders; for a fresh run, remove the outputs of an earlier run in the same place.
+
+        A fresh run goes into a new or empty directory, or an earlier run's (it has a case.resolved.toml); a
+        directory that holds other files is refused, so that nothing the user put there is removed."""
         if self.path.exists() and not self.path.is_dir():
             raise InputError(f"--out {str(self.path)!r} exists and is not a directory")
-        self.path.mkdir(parents=True, exist_ok=True)
+        if fresh and self.path.is_dir() and not self.case_file.is_file():
+            found = self._foreign_file()
+            if found is not None:
+                raise InputError(f"--out {str(self.path)!r} holds files but no ditchsim run (no {self.case_file.name}; "
+                                 f"found {os.fspath(found.relative_to(self.path))!r}): a fresh run replaces the "
+                                 "outputs of its directory, so give a new or empty directory")
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise InputError(f"--out {str(self.path)!r}: cannot create the directory ({exc.strerror or exc})") from None
         if fresh:
             for f in (self.forces, self.probes, self.structure, self.summary):
                 f.unlink(missing_ok=True)
@@ -89,6 +101,16 @@ class RunDir:
         for d in (self.snapshots, self.checkpoints):
             d.mkdir(exist_ok=True)
         return self
+
+    def _foreign_file(self) -> Path | None:
+        """A file under the directory other than the run lock (:func:`ditchsim.sph.ensure.run_lock`), or None:
+        empty folders are what a run leaves that stopped before it wrote its case."""
+        for root, _, files in os.walk(self.path):
+            for name in files:
+                f = Path(root) / name
+                if f != self.path / ".lock":
+                    return f
+        return None
 
     def write_case(self, toml_text: str) -> None:
         """Write case.resolved.toml atomically."""
@@ -110,7 +132,11 @@ class RunDir:
 
         from ditchsim.cases import validate_case
 
-        return validate_case(tomllib.loads(self.case_file.read_text(encoding="utf-8")), source=self.case_file.name)
+        try:
+            data = tomllib.loads(self.case_file.read_text(encoding="utf-8"))
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            raise InputError(f"{os.fspath(self.case_file)!r} is not a valid TOML case ({exc})") from None
+        return validate_case(data, source=self.case_file.name)
 
     def require_run(self) -> RunDir:
         """Check that this is a run directory (has case.resolved.toml)."""

@@ -46,12 +46,18 @@ def envelope_cmd(
     from ditchsim.theory.stress import check_c_sigma
     from ditchsim.theory.tables import GUIDED_DITCHING
 
+    # every option is checked (finite, in range) before the sweep is read or anything is fitted
     sigma_r = check_range("--sigma-r", sigma_r, 0.0, None, lo_open=True, unit="Pa")
     depth = check_range("--depth", depth, 0.0, None, lo_open=True, unit="m")
     if model not in es.FIT_MODELS:
         raise InputError(f"--model = {model!r} is unknown; allowed: {', '.join(es.FIT_MODELS)}")
+    if rho is not None:
+        rho = check_range("--rho", rho, 0.0, None, lo_open=True, unit="kg/m^3")
+    _section(1000.0 if rho is None else rho, None, c3d, c_sigma, d, w, n_ply, t_ply)  # --c3d --d --w --n-ply ...
     check_c_sigma(c_sigma, force)
     data = es.read_sweep(sph)
+    if rho is None and data.rho is not None:
+        check_range(f"{sph}: the sweep's water.density", data.rho, 0.0, None, lo_open=True, unit="kg/m^3")
     rho_used = rho if rho is not None else (data.rho if data.rho is not None else 1000.0)
     section = _section(rho_used, None, c3d, c_sigma, d, w, n_ply, t_ply)
     fit = es.fit_sweep(data, model)

@@ -39,6 +39,15 @@ def _plot(run_dir) -> None:
     """Write the run's plots: force against depth beside the theory (printing how they compare) and the
     probe pressures for a body; the water front beside the experiments for a dam break."""
 
+    try:
+        _plot_files(run_dir)
+    except InputError:
+        raise
+    except (ValueError, KeyError) as exc:  # a file of the run that is not what the run wrote (damaged, edited)
+        raise InputError(f"plot {str(run_dir)!r}: a file of the run cannot be read ({exc})") from None
+
+
+def _plot_files(run_dir) -> None:
     from ditchsim.io.rundir import RunDir
     from ditchsim.post.forces import plot_force_depth, plot_probes, read_force_depth, theory_ratios
 
@@ -87,7 +96,12 @@ def register(app: typer.Typer) -> None:
             raise InputError(f"--max-steps = {max_steps} must be >= 1")
         c = _load(case, set_ or [], resume)
         out_dir = None if resume is not None and out is None else (out or Path("runs") / c.case.name)
-        summary = run_case(c, out_dir, resume=resume, progress=not no_progress, max_steps=max_steps)
+        try:
+            summary = run_case(c, out_dir, resume=resume, progress=not no_progress, max_steps=max_steps)
+        except KeyboardInterrupt:  # the run wrote its summary; its checkpoints stay
+            typer.echo(f"ditchsim: interrupted (Ctrl-C); continue from its last checkpoint with: ditchsim run "
+                       f"--resume {resume if resume is not None else out_dir}", err=True)
+            raise SystemExit(130) from None
         plottable = c.body.shape != "none" or isinstance(c.water.column_width, float)
         if summary.status == "completed" and plottable:
             _plot(summary.run_dir)
@@ -107,7 +121,12 @@ def register(app: typer.Typer) -> None:
         from ditchsim.sph.run import run_case
 
         c = _load(DEMO_CASE, set_ or [], None)
-        summary = run_case(c, out, progress=not no_progress)
+        try:
+            summary = run_case(c, out, progress=not no_progress)
+        except KeyboardInterrupt:
+            typer.echo(f"ditchsim: interrupted (Ctrl-C); continue from its last checkpoint with: ditchsim run "
+                       f"--resume {out}", err=True)
+            raise SystemExit(130) from None
         if summary.status == "completed":
             _plot(summary.run_dir)
         typer.echo(f"run directory: {summary.run_dir}")

@@ -376,7 +376,7 @@ def _plan_layout(case) -> Layout:
         _check_span(f"tank.baffles[{k}] = {list(b)} m", max(b[2] - b[0], b[3] - b[1]), dx)
         if b[0] < x0 - tol or b[2] > x1 + tol or b[1] < bottom - tol:
             raise InputError(f"tank.baffles[{k}] = {list(b)} m lies outside {where}; allowed: inside it")
-    if poly is not None and (strip is not None or case.tank.left is not None):
+    if poly is not None:  # the body as it starts (an 'auto' tank holds its travel too)
         bx0, by0, bx1, _ = poly.bbox()
         if bx0 < x0 - tol or bx1 > x1 + tol or by0 < bottom - tol:
             raise InputError(f"{shape} (x from {bx0:.4g} to {bx1:.4g} m, lowest y {by0:.4g} m) lies outside {where}; "

@@ -29,7 +29,7 @@ import numpy as np
 
 from ditchsim.cases import Case, case_hash, dump_case
 from ditchsim.errors import InputError, SimulationError
-from ditchsim.io.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
+from ditchsim.io.checkpoint import UnreadableCheckpoint, checkpoint_files, load_checkpoint, save_checkpoint
 from ditchsim.io.csv import (
     CHORD_COLUMNS,
     ENERGY_KEYS,
@@ -439,6 +439,29 @@ class _Progress:
         self._p.update(self._task, completed=self.stop.fraction(last["t"], last["depth"]), state=state)
 
 
+def _restore_newest(case: Case, rd: RunDir, sim_cls, console, where: str):
+    """(checkpoint, simulation) from the newest checkpoint of ``rd`` that can be read; an unreadable one
+    (empty, truncated: the machine died as it was written) is named and the older one beside it taken."""
+    files = checkpoint_files(rd.checkpoints)
+    if not files:
+        raise InputError(f"--resume {where!r}: no checkpoint in {rd.checkpoints}")
+    problems = []
+    for path in files:
+        try:
+            ckpt = load_checkpoint(path, expected_hash=case_hash(case))
+            try:
+                sim = sim_cls.restore(case, ckpt.arrays)
+            except (KeyError, ValueError, IndexError) as exc:
+                raise UnreadableCheckpoint(f"checkpoint {path.name} does not hold this solver's state "
+                                           f"({type(exc).__name__}: {exc})") from None
+        except UnreadableCheckpoint as exc:
+            problems.append(str(exc))
+            console.print(f"note: {exc}; trying an older one")
+            continue
+        return ckpt, sim
+    raise InputError(f"--resume {where!r}: no readable checkpoint in {rd.checkpoints} ({'; '.join(problems)})")
+
+
 def run_case(case: Case, out_dir: str | os.PathLike[str] | None = None,
              resume: str | os.PathLike[str] | None = None, progress: bool = True, *,
              max_steps: int | None = None, console=None) -> RunSummary:
@@ -479,15 +502,11 @@ def run_case(case: Case, out_dir: str | os.PathLike[str] | None = None,
 
     ckpt = None
     if resume is not None:
-        path = latest_checkpoint(rd.checkpoints)
-        if path is None:
-            raise InputError(f"--resume {os.fspath(resume)!r}: no checkpoint in {rd.checkpoints}")
-        ckpt = load_checkpoint(path, expected_hash=case_hash(case))
-        sim = sim_cls.restore(case, ckpt.arrays)
+        ckpt, sim = _restore_newest(case, rd, sim_cls, console, os.fspath(resume))
         rd.prepare(fresh=False)
     else:
+        sim = sim_cls.from_case(case)  # every fault of the case is found before the directory is touched
         rd.prepare(fresh=True)
-        sim = sim_cls.from_case(case)
 
     loop = _Loop(case, rd, sim, console, progress)
     info = loop.info

@@ -23,7 +23,7 @@ import numba
 import numpy as np
 
 from ditchsim.bodies.motion import motion_from_case
-from ditchsim.errors import SimulationError
+from ditchsim.errors import InputError, SimulationError
 from ditchsim.sph import boundary, eos, equations, forces, integrator, neighbours, probes, shifting
 from ditchsim.sph.body import Body, body_from_case
 from ditchsim.sph.kernels import kernel_id
@@ -288,6 +288,11 @@ class Simulation:
                               float(num.density_diffusion), float(num.cfl), pf, bool(num.shifting),
                               layout.dim, float(num.wall_viscosity))
         pos, counts = _state_rows(layout.dim, list(all_particles(layout)))
+        if layout.body is not None and counts[2] == 0:
+            from ditchsim.sph.layout import _body_keys
+
+            raise InputError(f"{_body_keys(case.body)}: the body holds no particle at numerics.dx = {layout.dx:g} m "
+                             "(it is smaller than the spacing)")
         return cls(case, layout, scheme, choice.reason, pos=pos, counts=counts)
 
     @staticmethod

@@ -153,6 +153,13 @@ def _number(src: str, key: str, name: str, v: Any) -> float:
     return float(v)
 
 
+def _check_span(src: str, key: str, lo_name: str, lo: float, hi_name: str, hi: float) -> None:
+    """``hi - lo`` must be a finite float (an axis from -1e308 to 1e308 would make inf values)."""
+    if not math.isfinite(hi - lo):
+        raise InputError(_where(src, f"axes.{key}: {hi_name} - {lo_name} = {hi:g} - {lo:g} overflows a float; "
+                                     "allowed: a range whose width is finite"))
+
+
 def _tidy(v: float) -> float:
     """A range value rounded to 12 significant digits: 0.1 + 2 x 0.1 is the 0.3 a list would give (the same
     case, the same run directory)."""
@@ -183,10 +190,12 @@ def _axis(src: str, key: str, raw: Any, design: str) -> Axis:
         lo, hi = (_number(src, key, n, raw[n]) for n in ("low", "high"))
         if not hi > lo:
             raise InputError(_where(src, f"axes.{key}: high = {hi:g} must be > low = {lo:g}"))
+        _check_span(src, key, "low", lo, "high", hi)
         return Axis(key, (), (lo, hi))
     if design == "lhs":
         raise InputError(_where(src, f"axes.{key}: design = 'lhs' needs {{low, high}}"))
     start, stop = (_number(src, key, n, raw[n]) for n in ("start", "stop"))
+    _check_span(src, key, "start", start, "stop", stop)
     if "num" in raw:
         num = raw["num"]
         if isinstance(num, bool) or not isinstance(num, int) or not 1 <= num <= MAX_POINTS:
@@ -200,9 +209,13 @@ def _axis(src: str, key: str, raw: Any, design: str) -> Axis:
     if not step > 0 or stop < start:
         raise InputError(_where(src, f"axes.{key}: a range needs step > 0 and stop >= start "
                                      f"(start = {start:g}, stop = {stop:g}, step = {step:g})"))
-    n = int(math.floor((stop - start) / step + 1e-9)) + 1
-    if n > MAX_POINTS:
-        raise InputError(_where(src, f"axes.{key}: {n} values; allowed at most {MAX_POINTS}"))
+    # the count as a float first: a tiny step overflows it to inf (refused here, never made an int or a tuple)
+    count = (stop - start) / step + 1
+    n = int(math.floor(count - 1 + 1e-9)) + 1 if count <= 10 * MAX_POINTS else None
+    if n is None or n > MAX_POINTS:
+        many = f"{n}" if n is not None else (f"{count:.3g}" if math.isfinite(count) else "more than 1e308")
+        raise InputError(_where(src, f"axes.{key}: start = {start:g}, stop = {stop:g}, step = {step:g} gives "
+                                     f"{many} values; allowed at most {MAX_POINTS}"))
     return Axis(key, tuple(_tidy(start + i * step) for i in range(n)))
 
 

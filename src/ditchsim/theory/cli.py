@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 import sys
 from typing import Annotated
 
@@ -51,25 +52,42 @@ def register(app: typer.Typer) -> None:
     app.add_typer(theory_app, name="theory")
 
 
+#: a depth range with more points than this is refused (a typo in a step, not a study)
+MAX_DEPTHS = 1_000_000
+
+
 def parse_depth(text: str, option: str = "--depth") -> np.ndarray:
-    """One depth or an inclusive range ``start:stop:step`` [m]; depths must be >= 0."""
+    """One depth or an inclusive range ``start:stop:step`` [m]; depths must be finite and >= 0.
+
+    Everything is checked before an array is made: a range of more than :data:`MAX_DEPTHS` points (or whose
+    count overflows, such as ``0:1:1e-300``) is refused with the count it would make.
+    """
     parts = text.split(":")
     try:
         vals = [float(p) for p in parts]
     except ValueError:
         raise InputError(f"{option} = {text!r} is not a number or a range start:stop:step (m)") from None
+    if len(vals) not in (1, 3):
+        raise InputError(f"{option} = {text!r} is not a number or a range start:stop:step (m)")
+    names = ("depth",) if len(vals) == 1 else ("start", "stop", "step")
+    for name, v in zip(names, vals, strict=True):
+        if not math.isfinite(v):
+            raise InputError(f"{option} = {text!r}: {name} = {v!r} is not finite; allowed: a finite depth >= 0 m"
+                             + ("" if len(vals) == 1 else " and a finite step > 0 m"))
     if len(vals) == 1:
         out = np.array(vals)
-    elif len(vals) == 3:
+    else:
         start, stop, step = vals
         if not step > 0 or not stop >= start:
             raise InputError(f"{option} = {text!r}: a range needs step > 0 and stop >= start")
-        n = int(math.floor((stop - start) / step + 1e-9)) + 1
-        if n > 10_000_000:
-            raise InputError(f"{option} = {text!r} gives {n} depths; allowed: at most 10,000,000")
+        if start < 0:
+            raise InputError(f"{option} = {text!r}: depth must be >= 0 m")
+        count = (stop - start) / step + 1  # may overflow to inf (a tiny step): refused, never made an int
+        n = int(math.floor(count - 1 + 1e-9)) + 1 if count <= 10 * MAX_DEPTHS else None
+        if n is None or n > MAX_DEPTHS:
+            many = f"{n:,}" if n is not None else (f"{count:.3g}" if math.isfinite(count) else "more than 1e308")
+            raise InputError(f"{option} = {text!r} gives {many} depths; allowed: at most {MAX_DEPTHS:,}")
         out = start + step * np.arange(n)
-    else:
-        raise InputError(f"{option} = {text!r} is not a number or a range start:stop:step (m)")
     if np.any(~np.isfinite(out)) or np.any(out < 0):
         raise InputError(f"{option} = {text!r}: depth must be >= 0 m")
     return out
@@ -83,7 +101,38 @@ def _alpha(alpha: float) -> float:
     return math.radians(check_range("--alpha", alpha, 0.0, 90.0, lo_open=True, hi_open=True, unit="deg"))
 
 
-def _emit(table: Table, out: str | None) -> None:
+def _shown(v: object) -> str:
+    if isinstance(v, str):
+        return repr(v)
+    if isinstance(v, list | tuple):
+        return " ".join(_shown(x) for x in v)
+    return f"{v:g}"
+
+
+def _quiet():
+    """numpy's overflow warnings off: a table that overflowed is refused whole by :func:`_emit` instead."""
+    return np.errstate(over="ignore", invalid="ignore", divide="ignore")
+
+
+def _emit(table: Table, out: str | None, given: dict[str, object] | None = None,
+          allow: dict[str, str] | None = None) -> None:
+    """Write ``table`` as CSV, unless finite options overflowed a float in it (inf or NaN in a column).
+
+    ``given``: the options to name in that error; ``allow``: a column and the one non-finite value, "inf" or
+    "nan", it may carry as a result (a depth of inf: never ruptures; NaN: no Table 1 entry).
+    """
+    allow = allow or {}
+    for name, col in table.columns.items():
+        arr = np.asarray(col)
+        if arr.dtype.kind not in "fc":
+            continue
+        bad = ~np.isfinite(arr)
+        if name in allow:
+            bad &= ~(np.isnan(arr) if allow[name] == "nan" else np.isposinf(arr))
+        if np.any(bad):
+            shown = ", ".join(f"{k} = {_shown(v)}" for k, v in (given or {}).items() if v is not None)
+            raise InputError(f"{shown or 'the options'} give {name} = {float(arr.flat[int(np.argmax(bad))])!r}: "
+                             "a float overflows; allowed: magnitudes whose results are finite")
     text = table.to_csv()
     if out:
         from ditchsim.io.atomic import atomic_write_text
@@ -93,6 +142,22 @@ def _emit(table: Table, out: str | None) -> None:
         sys.stdout.write(text)
 
 
+def _c_alpha(c_alpha: float | None) -> float | None:
+    """--c-alpha: None (Eq. 10) or a finite C_alpha > 0, the same for every command."""
+    return None if c_alpha is None else check_range("--c-alpha", c_alpha, 0.0, None, lo_open=True)
+
+
+def _c_sigmas(c_sigma: list[float]) -> list[float]:
+    """--c-sigma: finite and > 0 (the [2, 3] of Eq. 19, or --force, is judged by check_c_sigma)."""
+    return [check_range("--c-sigma", v, 0.0, None, lo_open=True) for v in c_sigma]
+
+
+def _section_given(section: SectionParameters) -> dict[str, object]:
+    """The options behind ``section``, for an overflow's error line."""
+    return {"--c3d": section.c_3d, "--d": section.d, "--w": section.w, "--n-ply": section.n_ply,
+            "--t-ply": section.t_ply, "--rho": section.rho, "--c-alpha": section.c_alpha}
+
+
 def _section(rho, c_alpha, c3d, c_sigma, d, w, n_ply, t_ply) -> SectionParameters:
     check_range("--rho", rho, 0.0, None, lo_open=True, unit="kg/m^3")
     check_range("--c3d", c3d, 0.0, None, lo_open=True)
@@ -100,8 +165,8 @@ def _section(rho, c_alpha, c3d, c_sigma, d, w, n_ply, t_ply) -> SectionParameter
     check_range("--w", w, 0.0, None, lo_open=True, unit="m")
     check_range("--n-ply", n_ply, 1, None)
     check_range("--t-ply", t_ply, 0.0, None, lo_open=True, unit="m")
-    if c_alpha is not None:
-        check_range("--c-alpha", c_alpha, 0.0, None, lo_open=True)
+    _c_sigmas([c_sigma])
+    _c_alpha(c_alpha)
     return SectionParameters(d=d, w=w, n_ply=n_ply, t_ply=t_ply, c_3d=c3d, c_sigma=c_sigma, rho=rho,
                              c_alpha=c_alpha)
 
@@ -122,9 +187,10 @@ def force_cmd(
     y = parse_depth(depth)
     check_range("--span", span, 0.0, None, lo_open=True, unit="m")
     check_range("--rho", rho, 0.0, None, lo_open=True, unit="kg/m^3")
-    if c_alpha is not None:
-        check_range("--c-alpha", c_alpha, 0.0, None, lo_open=True)
-    _emit(force_table(y, vx, vy, a, body, model, rho, span, c_alpha), out)
+    _c_alpha(c_alpha)
+    with _quiet():
+        table = force_table(y, vx, vy, a, body, model, rho, span, c_alpha)
+    _emit(table, out, {"--vx": vx, "--vy": vy, "--depth": depth, "--span": span, "--rho": rho, "--c-alpha": c_alpha})
     if plot:
         from ditchsim.post.theory_plots import force_depth
 
@@ -148,8 +214,9 @@ def equivalence_cmd(
         vn = check_range("--vn", vn, 0.0, None, lo_open=True, unit="m/s")
         from ditchsim.theory.envelope import same_normal_speed
 
-        fam_vx = np.linspace(0.0, vn / math.sin(a), 11)
-        fam_vy = np.maximum(same_normal_speed(vn, a, fam_vx), 0.0)
+        with _quiet():
+            fam_vx = np.linspace(0.0, vn / math.sin(a), 11)
+            fam_vy = np.maximum(same_normal_speed(vn, a, fam_vx), 0.0)
         approaches = list(zip(fam_vx, fam_vy, strict=True))
     elif vx is None and vy is None:
         approaches = PAPER_APPROACHES
@@ -158,7 +225,9 @@ def equivalence_cmd(
         if len(vx) != len(vy):
             raise InputError(f"--vx given {len(vx)} times and --vy {len(vy)} times; allowed: the same count")
         approaches = [_speeds(a, b) for a, b in zip(vx, vy, strict=True)]
-    _emit(equivalence_table(approaches, alpha), out)
+    with _quiet():
+        table = equivalence_table(approaches, alpha)
+    _emit(table, out, {"--vx": vx, "--vy": vy, "--vn": vn})
 
 
 
@@ -180,10 +249,12 @@ def stress_cmd(
     a = _alpha(alpha)
     y = parse_depth(depth)
     check_range("--span", span, 0.0, None, lo_open=True, unit="m")
-    sigmas = c_sigma or [2.0, 3.0]
+    sigmas = _c_sigmas(c_sigma or [2.0, 3.0])
     section = _section(rho, c_alpha, c3d, sigmas[0], d, w, n_ply, t_ply)
-    table = stress_table(y, vx, vy, a, section, sigmas, span, force)
-    _emit(table, out)
+    with _quiet():
+        table = stress_table(y, vx, vy, a, section, sigmas, span, force)
+    _emit(table, out, {"--vx": vx, "--vy": vy, "--depth": depth, "--c3d": c3d, "--d": d, "--w": w, "--n-ply": n_ply,
+                       "--t-ply": t_ply, "--c-alpha": c_alpha, "--rho": rho, "--span": span})
     if plot:
         from ditchsim.post.theory_plots import stress_band
 
@@ -214,16 +285,27 @@ def envelope_cmd(
         raise InputError("--vx and --vy go together (an approach); give both or neither")
     if vx is not None:
         vx, vy = _speeds(vx, vy)
-        _emit(rupture_depth_table(sigma_r, vx, vy, a, section, force=True), out)
+        with _quiet():
+            table = rupture_depth_table(sigma_r, vx, vy, a, section, force=True)
+        # a depth of inf is a result (vx = vy = 0: the stress never grows, no rupture), not an overflow
+        _emit(table, out, {"--sigma-r": sigma_r, "--vx": vx, "--vy": vy, **_section_given(section)},
+              allow={"depth [m]": "inf"})
         return
     y = parse_depth(depth)
     if y.size != 1 or y[0] <= 0:
         raise InputError(f"--depth = {depth!r}: the envelope needs one depth > 0 m")
-    _emit(envelope_table(sigma_r, a, float(y[0]), section, force=True), out)
+    with _quiet():
+        table = envelope_table(sigma_r, a, float(y[0]), section, force=True)
+    _emit(table, out, {"--sigma-r": sigma_r, "--depth": depth, **_section_given(section)})
     if plot:
         from ditchsim.post.theory_plots import envelope_map
 
         envelope_map(plot, sigma_r, a, float(y[0]), section, approaches=PAPER_APPROACHES + (GUIDED_DITCHING,))
+
+
+#: integrate_entry's argument names as the options of ``theory entry`` (for its error lines)
+_ENTRY_OPTIONS = {"M": "--mass", "V0": "--vy", "until_depth": "--until-depth", "body": "--body",
+                  "gravity": "--gravity", "rho": "--rho", "span": "--span", "c_alpha": "--c-alpha"}
 
 
 @theory_app.command("entry")
@@ -240,19 +322,29 @@ def entry_cmd(
     """Finite-mass entry in time (Eqs 1-2): V(t), y(t), F(t); the peak deceleration goes to stderr."""
     from ditchsim.theory.entry import integrate_entry
 
+    # every option is checked here, before the integration (a non-finite one would make it hang or blow up)
+    check_range("--mass", mass, 0.0, None, lo_open=True, unit="kg")
+    check_range("--vy", vy, 0.0, None, lo_open=True, unit="m/s")
     a = _alpha(alpha)
+    check_range("--until-depth", until_depth, 0.0, None, lo_open=True, unit="m")
     check_range("--gravity", gravity, 0.0, None, unit="m/s^2")
     check_range("--span", span, 0.0, None, lo_open=True, unit="m")
     check_range("--rho", rho, 0.0, None, lo_open=True, unit="kg/m^3")
+    c_alpha = _c_alpha(c_alpha)
     if model not in ("karman", "wagner", "modified"):
         raise InputError(f"--model = {model!r} is unknown; allowed: karman, wagner, modified")
+    if body not in ("wedge", "plate"):
+        raise InputError(f"--body = {body!r} is unknown; allowed: wedge, plate")
     try:
-        r = integrate_entry(mass, vy, a, until_depth, rho, span, body, model, c_alpha, gravity, n_out=201)
+        with _quiet():
+            r = integrate_entry(mass, vy, a, until_depth, rho, span, body, model, c_alpha, gravity, n_out=201)
     except InputError as exc:
-        raise InputError(str(exc).replace("M =", "--mass =").replace("V0 =", "--vy =")
-                         .replace("until_depth =", "--until-depth =").replace("body =", "--body =")) from None
+        raise InputError(re.sub(r"(?<![\w-])(M|V0|until_depth|body|gravity|rho|span|c_alpha) =",
+                                lambda m: f"{_ENTRY_OPTIONS[m.group(1)]} =", str(exc))) from None
     _emit(Table({"time [s]": r.t, "depth [m]": r.depth, "V [m/s]": r.speed, "Fv [N]": r.force,
-                 "deceleration [m/s^2]": r.deceleration}), out)
+                 "deceleration [m/s^2]": r.deceleration}), out,
+          {"--mass": mass, "--vy": vy, "--until-depth": until_depth, "--gravity": gravity, "--span": span,
+           "--rho": rho, "--c-alpha": c_alpha})
     print(f"peak deceleration {r.peak_deceleration:.6g} m/s^2 ({r.peak_deceleration / 9.81:.4g} g) at depth "
           f"{r.depth_at_peak:.6g} m, t = {r.time_at_peak:.6g} s", file=sys.stderr)
 
@@ -266,7 +358,7 @@ def calpha_cmd(
     if alpha:
         for v in alpha:
             check_range("--alpha", v, 0.0, 90.0, lo_open=True, hi_open=True, unit="deg")
-    _emit(calpha_table(alpha), out)
+    _emit(calpha_table(alpha), out, {"--alpha": alpha}, allow={"C_alpha Table 1 [-]": "nan"})
     if plot:
         from ditchsim.post.theory_plots import calpha_plot
         from ditchsim.theory.plate import C_ALPHA_TABLE

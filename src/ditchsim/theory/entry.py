@@ -44,9 +44,33 @@ def added_mass_coefficient(body: str, alpha: float, model: str = "modified", c_a
     if body == "wedge":
         return 0.5 * np.pi * k2
     if body == "plate":
-        ca = float(c_alpha_fit(np.degrees(alpha))) if c_alpha is None else float(c_alpha)
+        if c_alpha is None:
+            ca = float(c_alpha_fit(np.degrees(alpha)))
+        else:
+            ca = check_range("c_alpha", c_alpha, 0.0, None, lo_open=True)
         return 0.25 * np.pi * k2 * ca
     raise InputError(f"body = {body!r} is unknown; allowed: wedge, plate")
+
+
+def _given(M, V0, until_depth, rho, span, gravity) -> str:
+    return (f"M = {M:g} kg, V0 = {V0:g} m/s, until_depth = {until_depth:g} m, rho = {rho:g} kg/m^3, "
+            f"span = {span:g} m, gravity = {gravity:g} m/s^2")
+
+
+def _check_scales(M, V0, until_depth, rho, span, gravity, a, cot) -> None:
+    """Refuse inputs (each finite) whose equations of motion overflow a float before the integration starts:
+    there the solver would return NaN, fail or never finish. The bounds are the largest terms of the right-hand
+    side over the entry: the speed is at most sqrt(V0^2 + 2 g until_depth), the added mass grows with depth."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        f = np.float64
+        v_max = np.hypot(f(V0), np.sqrt(f(2.0) * gravity * until_depth))
+        x_max = f(until_depth) * cot
+        terms = {"V^2 dm_a/dy": v_max * v_max * (f(2.0) * a * x_max * cot), "M g": f(M) * gravity,
+                 "M + m_a": f(M) + a * x_max * x_max, "the time scale": f(1e3) * until_depth / V0}
+    for what, v in terms.items():
+        if not np.isfinite(v):
+            raise InputError(f"{_given(M, V0, until_depth, rho, span, gravity)}: {what} overflows a float; allowed: "
+                             "magnitudes of a physical entry")
 
 
 def integrate_entry(M: float, V0: float, alpha: float, until_depth: float, rho: float = 1000.0,
@@ -59,8 +83,12 @@ def integrate_entry(M: float, V0: float, alpha: float, until_depth: float, rho: 
     M = check_range("M", M, 0.0, None, lo_open=True, unit="kg")
     V0 = check_range("V0", V0, 0.0, None, lo_open=True, unit="m/s")
     until_depth = check_range("until_depth", until_depth, 0.0, None, lo_open=True, unit="m")
+    rho = check_range("rho", rho, 0.0, None, lo_open=True, unit="kg/m^3")
+    span = check_range("span", span, 0.0, None, lo_open=True, unit="m")
+    gravity = check_range("gravity", gravity, 0.0, None, unit="m/s^2")
     a = added_mass_coefficient(body, alpha, model, c_alpha) * rho * span
     cot = 1.0 / np.tan(alpha)
+    _check_scales(M, V0, until_depth, rho, span, gravity, a, cot)
 
     def rhs(_t, s):
         y, v = s
@@ -77,6 +105,9 @@ def integrate_entry(M: float, V0: float, alpha: float, until_depth: float, rho: 
     t_end = 1e3 * until_depth / V0
     sol = solve_ivp(rhs, (0.0, t_end), [0.0, V0], method="DOP853", rtol=1e-12, atol=1e-14,
                     events=(reached, stopped), dense_output=True)
+    if not sol.success or sol.sol is None:
+        raise InputError(f"{_given(M, V0, until_depth, rho, span, gravity)}: the integration failed ({sol.message}); "
+                         "allowed: magnitudes of a physical entry")
     t = np.linspace(0.0, sol.t[-1], n_out)
     y, v = sol.sol(t)
     x = np.maximum(y, 0.0) * cot
