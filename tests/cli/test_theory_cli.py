@@ -146,3 +146,34 @@ def test_version():
 
     code, out, _ = run("--version")
     assert code == 0 and __version__ in out
+
+
+@pytest.mark.parametrize("args,option", [
+    (["theory", "envelope", "--vx", "68", "--vy", "10", "--plot", "e.png"], "--plot"),  # no map for one approach
+    (["theory", "envelope", "--vx", "68", "--vy", "10", "--depth", "0.05"], "--depth"),  # not used by it
+    (["theory", "force", "--body", "wedge", "--c-alpha", "0.7"], "--c-alpha"),  # the wedge has no C_alpha
+    (["theory", "entry", "--body", "wedge", "--c-alpha", "0.7"], "--c-alpha"),
+])
+def test_an_option_the_command_would_ignore_is_refused(args, option, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run(*args)
+    assert code == 2 and option in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "e.png").exists()
+
+
+def test_calpha_plot_marks_the_angles_asked_for(tmp_path, monkeypatch):
+    import matplotlib.pyplot as plt
+
+    from ditchsim.post import theory_plots
+
+    seen = {}
+
+    def keep(fig, path, dpi=120):
+        seen["lines"] = [(ln.get_label(), np.asarray(ln.get_xdata(), float)) for ln in fig.axes[0].lines]
+        plt.close(fig)
+
+    monkeypatch.setattr(theory_plots, "save_figure", keep)
+    code, _, err = run("theory", "calpha", "--alpha", "20", "--alpha", "37", "--plot", str(tmp_path / "c.png"))
+    assert code == 0, err
+    marked = [x for label, x in seen["lines"] if "--alpha" in label]
+    assert len(marked) == 1 and marked[0].tolist() == [20.0, 37.0]

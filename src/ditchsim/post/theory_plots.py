@@ -84,13 +84,16 @@ def envelope_map(path, sigma_r, alpha, depth, section, vmax=(100.0, 40.0), n=400
     save_figure(fig, path)
 
 
-def calpha_plot(path, table_angles, fit_angles):
-    """Table 1 and Eq. 10."""
+def calpha_plot(path, table_angles, fit_angles, marked=()):
+    """Table 1 and Eq. 10, with Eq. 10 marked at the angles ``marked`` [deg] (`theory calpha --alpha`)."""
     fig, ax = plt.subplots(figsize=(6, 4))
     a = np.asarray(fit_angles, dtype=float)
     ax.plot(a, plate.c_alpha_fit(a), label="Eq. 10: 1.3561 - 0.206 ln(alpha)")
     ta = np.array(sorted(table_angles))
     ax.plot(ta, [plate.C_ALPHA_TABLE[t] for t in ta], "ko", label="Table 1 (paper, VPS SPH)")
+    if len(marked):
+        m = np.asarray(marked, dtype=float)
+        ax.plot(m, plate.c_alpha_fit(m), "rx", ms=9, label="Eq. 10 at --alpha")
     ax.set_xlabel("alpha [deg]")
     ax.set_ylabel("C_alpha [-]")
     ax.grid(alpha=0.3)

@@ -52,6 +52,8 @@ def register(app: typer.Typer) -> None:
     app.add_typer(theory_app, name="theory")
 
 
+_ENVELOPE_DEPTH = "0.09"  # m, `theory envelope --depth`: the paper's depth of the rupture map (Fig. 21's end)
+
 #: a depth range with more points than this is refused (a typo in a step, not a study)
 MAX_DEPTHS = 1_000_000
 
@@ -147,6 +149,13 @@ def _c_alpha(c_alpha: float | None) -> float | None:
     return None if c_alpha is None else check_range("--c-alpha", c_alpha, 0.0, None, lo_open=True)
 
 
+def _plate_only(c_alpha: float | None, body: str) -> None:
+    """--c-alpha is the plate's coefficient (Eq. 11); given with a wedge it would be silently ignored."""
+    if c_alpha is not None and body == "wedge":
+        raise InputError(f"--c-alpha = {c_alpha:g} applies to --body plate (Eq. 11); a wedge's added mass has no "
+                         "C_alpha: leave it out, or give --body plate")
+
+
 def _c_sigmas(c_sigma: list[float]) -> list[float]:
     """--c-sigma: finite and > 0 (the [2, 3] of Eq. 19, or --force, is judged by check_c_sigma)."""
     return [check_range("--c-sigma", v, 0.0, None, lo_open=True) for v in c_sigma]
@@ -188,6 +197,7 @@ def force_cmd(
     check_range("--span", span, 0.0, None, lo_open=True, unit="m")
     check_range("--rho", rho, 0.0, None, lo_open=True, unit="kg/m^3")
     _c_alpha(c_alpha)
+    _plate_only(c_alpha, body)
     with _quiet():
         table = force_table(y, vx, vy, a, body, model, rho, span, c_alpha)
     _emit(table, out, {"--vx": vx, "--vy": vy, "--depth": depth, "--span": span, "--rho": rho, "--c-alpha": c_alpha})
@@ -265,7 +275,7 @@ def stress_cmd(
 def envelope_cmd(
     sigma_r: Annotated[float, typer.Option("--sigma-r", help="rupture stress [Pa], > 0")] = 500e6,
     alpha: Alpha = F.alpha_deg,
-    depth: Annotated[str, typer.Option("--depth", help="depth [m] at which rupture is judged")] = "0.09",
+    depth: Annotated[str, typer.Option("--depth", help="depth [m] at which rupture is judged")] = _ENVELOPE_DEPTH,
     vx: Annotated[float | None, typer.Option("--vx", help="with --vy: depth reached before rupture")] = None,
     vy: Annotated[float | None, typer.Option("--vy", help="with --vx: depth reached before rupture")] = None,
     c_sigma: CSigma = 2.0,
@@ -283,6 +293,12 @@ def envelope_cmd(
     check_c_sigma(c_sigma, force)
     if (vx is None) != (vy is None):
         raise InputError("--vx and --vy go together (an approach); give both or neither")
+    if vx is not None and plot:
+        raise InputError(f"--plot {plot!r} draws the rupture map at one --depth; with --vx and --vy (the depth one "
+                         "approach reaches before rupture) there is no map: leave out --plot, or --vx and --vy")
+    if vx is not None and depth != _ENVELOPE_DEPTH:
+        raise InputError(f"--depth = {depth!r} is not used with --vx and --vy: the table gives the depth that "
+                         "approach reaches before rupture; leave out --depth, or --vx and --vy")
     if vx is not None:
         vx, vy = _speeds(vx, vy)
         with _quiet():
@@ -335,6 +351,7 @@ def entry_cmd(
         raise InputError(f"--model = {model!r} is unknown; allowed: karman, wagner, modified")
     if body not in ("wedge", "plate"):
         raise InputError(f"--body = {body!r} is unknown; allowed: wedge, plate")
+    _plate_only(c_alpha, body)
     try:
         with _quiet():
             r = integrate_entry(mass, vy, a, until_depth, rho, span, body, model, c_alpha, gravity, n_out=201)
@@ -363,4 +380,4 @@ def calpha_cmd(
         from ditchsim.post.theory_plots import calpha_plot
         from ditchsim.theory.plate import C_ALPHA_TABLE
 
-        calpha_plot(plot, list(C_ALPHA_TABLE), np.linspace(5, 75, 71))
+        calpha_plot(plot, list(C_ALPHA_TABLE), np.linspace(5, 75, 71), marked=alpha or ())
