@@ -306,3 +306,28 @@ def test_loads_section_is_for_the_flaperon_only():
     assert load_case("flaperon_guided_fsi", ["loads.c_alpha=0.65"]).loads.c_alpha == 0.65
     with pytest.raises(InputError, match=r"\[loads\] section applies to body.shape = 'flaperon' only"):
         load_case("plate30", ["loads.distribution=uniform"])
+
+
+@pytest.mark.parametrize("override,key", [
+    ("motion.vy=true", "motion.vy"),  # lax mode would run at 1 m/s
+    ("numerics.dx=true", "numerics.dx"),
+    ('numerics.dx="0.01"', "numerics.dx"),
+    ('run.snapshots="3"', "run.snapshots"),
+    ("numerics.shifting=1", "numerics.shifting"),
+    ('numerics.shifting="yes"', "numerics.shifting"),
+])
+def test_a_value_of_the_wrong_kind_is_refused_not_converted(override, key):
+    from ditchsim.cases import load_case
+    from ditchsim.errors import InputError
+
+    with pytest.raises(InputError, match=key.replace(".", r"\.")):
+        load_case("plate30", [override])
+
+
+@pytest.mark.parametrize("override", ["tank.width=auto", "tank.span=auto", "numerics.pressure_floor=none",
+                                      "water.sound_speed=auto", "water.sound_speed=300", "numerics.shifting=true",
+                                      "run.snapshots=3", "motion.vy=5"])
+def test_the_words_and_numbers_a_key_takes_still_pass(override):
+    from ditchsim.cases import load_case
+
+    load_case("plate30", [override])

@@ -44,11 +44,56 @@ def _field(default: Any, description: str, unit: str = "", **constraints: Any) -
     return Field(default, description=description, json_schema_extra=extra, **constraints)
 
 
+def _forms(annotation: Any) -> tuple[set[type], set[Any]]:
+    """(the types, the literal values) a key's annotation admits, through unions and Annotated."""
+    origin = typing.get_origin(annotation)
+    if origin is typing.Annotated:
+        return _forms(typing.get_args(annotation)[0])
+    if origin in (typing.Union, types.UnionType):
+        kinds: set[type] = set()
+        words: set[Any] = set()
+        for a in typing.get_args(annotation):
+            k, w = _forms(a)
+            kinds |= k
+            words |= w
+        return kinds, words
+    if origin is Literal:
+        return set(), set(typing.get_args(annotation))
+    return ({annotation} if isinstance(annotation, type) else set()), set()
+
+
+#: words an optional number takes for "unset" or "auto" (the keys' own validators turn them into values)
+_NUMBER_WORDS = ("none", "null", "", "auto")
+
+
 class _Section(BaseModel):
     """Base of every section: unknown keys are errors, assignment is validated, numbers are finite (TOML's
-    inf and nan, and a literal such as 1e999 that overflows to inf, are refused in every float key)."""
+    inf and nan, and a literal such as 1e999 that overflows to inf, are refused in every float key), and a
+    value of the wrong kind is refused rather than converted: true/false for a number, a quoted "0.01" for a
+    number, 1 or "yes" for true/false (pydantic's lax mode would run `motion.vy = true` at 1 m/s)."""
 
     model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_conversion(cls, v: Any, info: ValidationInfo) -> Any:
+        field = cls.model_fields.get(info.field_name or "")
+        if field is None:
+            return v
+        kinds, words = _forms(field.annotation)
+        number = bool(kinds & {float, int})
+        if isinstance(v, bool):
+            if bool not in kinds and v not in words and (number or str in kinds or words):
+                raise ValueError(f"{str(v).lower()} is not {'a number' if number else 'allowed here'}")
+        elif isinstance(v, int | float):
+            if bool in kinds and not number and v not in words:
+                raise ValueError("must be true or false, not a number")
+        elif isinstance(v, str) and str not in kinds and v not in words:
+            if number and v.strip().lower() not in _NUMBER_WORDS:
+                raise ValueError("must be a number, not quoted text")
+            if bool in kinds and not number and not words:
+                raise ValueError("must be true or false, not text")
+        return v
 
 
 def _none_word(v: Any) -> Any:
