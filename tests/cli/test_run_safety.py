@@ -203,3 +203,25 @@ def test_help_text_keeps_its_units():
 
     out = CliRunner().invoke(app, ["theory", "force", "--help"]).output
     assert "[m/s]" in out and "[m]" in out
+
+
+def test_a_directory_given_as_a_case_or_surface_is_named_as_one(tmp_path, monkeypatch):
+    with pytest.raises(InputError, match="is a directory"):
+        load_case(str(tmp_path))
+    (tmp_path / "plate30").mkdir()  # a folder named like a bundled case does not hide it
+    monkeypatch.chdir(tmp_path)
+    assert load_case("plate30").case.name == "plate30"
+    (tmp_path / "s.stl").mkdir()
+    from ditchsim.sph.layout import plan_layout
+
+    with pytest.raises(InputError, match="a directory, not a file"):
+        plan_layout(load_case("wedge30", ["case.dimension=3", "body.shape=mesh", f"body.file={tmp_path / 's.stl'}"]))
+
+
+def test_reproduce_list_shows_the_studies_of_only():
+    from tests.conftest import run_cli
+
+    code, out, _ = run_cli("reproduce", "--list", "--only", "calpha,guided")
+    assert code == 0 and [ln.split()[0] for ln in out.strip().splitlines()] == ["calpha", "guided"]
+    code, _, err = run_cli("reproduce", "--list", "--only", "nosuch")
+    assert code == 2 and "nosuch" in err

@@ -40,7 +40,8 @@ def load(path: str | Path, scale: float = 1.0):
     except (OSError, ValueError):  # a name the file system cannot take (a NUL byte, too long)
         exists = False
     if not exists:
-        raise InputError(f"{key}: no such file (allowed: an STL or OBJ file)")
+        what = "a directory, not a file" if p.is_dir() else "no such file"
+        raise InputError(f"{key}: {what} (allowed: an STL or OBJ file)")
     if p.suffix.lower() not in (".stl", ".obj"):
         raise InputError(f"{key}: not an STL or OBJ file (allowed: .stl, .obj)")
     try:

@@ -225,8 +225,9 @@ _SECTION_ONLY = {"structure.output_interval", "loads.distribution", "loads.c_alp
 def _read(name_or_path: str | Path) -> tuple[Path, dict[str, Any]]:
     p = Path(name_or_path)
     if not p.is_file():
-        if str(name_or_path).endswith(".toml") or p.parent != Path("."):
-            raise InputError(f"case file {str(name_or_path)!r} does not exist")
+        if str(name_or_path).endswith(".toml") or p.parent != Path("."):  # a path, not a bundled name
+            what = "is a directory, not a case file" if p.is_dir() else "does not exist"
+            raise InputError(f"case file {str(name_or_path)!r} {what}")
         p = bundled_path(str(name_or_path))
     try:
         return p, tomllib.loads(p.read_text(encoding="utf-8"))

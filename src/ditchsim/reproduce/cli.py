@@ -61,10 +61,11 @@ def register(app: typer.Typer) -> None:
         mode = "full" if full else "quick"
         if list_:
             from ditchsim.reproduce.plan import STUDIES, runs_for
-            from ditchsim.reproduce.report import resolve_mode
+            from ditchsim.reproduce.report import resolve_mode, resolve_studies
 
             m = resolve_mode(mode, dx)
-            for st in STUDIES:
+            chosen = resolve_studies(only)
+            for st in (s for s in STUDIES if s.name in chosen):
                 runs = runs_for(st.name, m)
                 typer.echo(f"{st.name:<12} {st.paper:<28} {len(runs):>3} runs  {st.title}")
             return
