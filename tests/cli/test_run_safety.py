@@ -225,3 +225,14 @@ def test_reproduce_list_shows_the_studies_of_only():
     assert code == 0 and [ln.split()[0] for ln in out.strip().splitlines()] == ["calpha", "guided"]
     code, _, err = run_cli("reproduce", "--list", "--only", "nosuch")
     assert code == 2 and "nosuch" in err
+
+
+@pytest.mark.parametrize("args,option", [
+    (["theory", "force", "--out", ""], "--out"),  # would have gone to stdout
+    (["theory", "force", "--plot", ""], "--plot"),  # would have drawn nothing
+    (["envelope", "--sph", ".", "--out", ""], "--out"),
+    (["reproduce", "--list", "--only", ""], "--only"),  # would have selected no study and exited 0
+    (["reproduce", "--list", "--workers", "0"], "--workers"),
+])
+def test_an_empty_or_zero_option_is_refused(args, option, capsys):
+    assert option in _one_line(capsys, 2, *args)

@@ -16,7 +16,7 @@ import typer
 
 from ditchsim.bodies.flaperon import FLAPERON_B777
 from ditchsim.errors import InputError, check_range
-from ditchsim.theory.cli import ArmD, C3d, CSigma, NPly, TPly, WidthW
+from ditchsim.theory.cli import ArmD, C3d, CSigma, NPly, TPly, WidthW, not_empty
 
 F = FLAPERON_B777
 
@@ -37,7 +37,8 @@ def envelope_cmd(
     rho: Annotated[float | None, typer.Option("--rho", help="water density [kg/m^3] (default: the sweep's, "
                                               "else 1000)")] = None,
     force: Annotated[bool, typer.Option("--force", help="allow C_sigma outside [2, 3]")] = False,
-    out: Annotated[str | None, typer.Option("--out", help="output folder (default SWEEP_DIR/envelope)")] = None,
+    out: Annotated[str | None, typer.Option("--out", help="output folder (default SWEEP_DIR/envelope)",
+                                            callback=not_empty)] = None,
 ) -> None:
     """Rupture envelope (Eq. 18) with the effective C_alpha (Eq. 14) fitted to an SPH sweep (section X)."""
     from ditchsim.post import envelope_sph as es

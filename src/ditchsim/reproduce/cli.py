@@ -59,6 +59,9 @@ def register(app: typer.Typer) -> None:
         if quick and full:
             raise InputError("--quick and --full exclude each other: give one (default --quick)")
         mode = "full" if full else "quick"
+        from ditchsim.sweeps.cluster import check_cluster_options
+
+        check_cluster_options(scheduler, workers)
         if list_:
             from ditchsim.reproduce.plan import STUDIES, runs_for
             from ditchsim.reproduce.report import resolve_mode, resolve_studies
@@ -69,9 +72,6 @@ def register(app: typer.Typer) -> None:
                 runs = runs_for(st.name, m)
                 typer.echo(f"{st.name:<12} {st.paper:<28} {len(runs):>3} runs  {st.title}")
             return
-        from ditchsim.sweeps.cluster import check_cluster_options
-
-        check_cluster_options(scheduler, workers)
         cluster = {"scheduler": scheduler} if scheduler else ({"workers": workers} if workers else None)
         res = reproduce(out or Path(f"reproduction-{mode}"), mode, only, dx, progress=not no_progress,
                         retry_failed=retry_failed, simulate=not report_only, cluster=cluster, reuse_any=reuse_any)

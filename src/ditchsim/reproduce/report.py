@@ -69,6 +69,8 @@ def resolve_studies(only: list[str] | None) -> list[str]:
     if not only:
         return names
     chosen = [s.strip() for item in only for s in item.split(",") if s.strip()]
+    if not chosen:
+        raise InputError(f"--only {','.join(only)!r} names no study; allowed: {', '.join(names)}")
     for s in chosen:
         if s not in names:
             raise InputError(f"--only {s!r}: no such study; allowed: {', '.join(names)}")

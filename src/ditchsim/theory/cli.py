@@ -30,8 +30,17 @@ theory_app = typer.Typer(help="Closed-form water-impact theory of the paper (Eqs
                          no_args_is_help=True)
 F = FLAPERON_B777
 
-Out = Annotated[str | None, typer.Option("--out", help="write the CSV to this file instead of stdout")]
-Plot = Annotated[str | None, typer.Option("--plot", help="also draw the figure into this PNG file")]
+def not_empty(value: str | None) -> str | None:
+    """An output path option given as '' names no file (it would fall back to stdout, or draw nothing)."""
+    if value is not None and not value.strip():
+        raise typer.BadParameter("an empty path names no file: give one, or leave the option out")
+    return value
+
+
+Out = Annotated[str | None, typer.Option("--out", help="write the CSV to this file instead of stdout",
+                                         callback=not_empty)]
+Plot = Annotated[str | None, typer.Option("--plot", help="also draw the figure into this PNG file",
+                                          callback=not_empty)]
 Alpha = Annotated[float, typer.Option("--alpha", help="plate angle to the water / wedge deadrise [deg], (0, 90)")]
 Rho = Annotated[float, typer.Option("--rho", help="water density [kg/m^3]")]
 Span = Annotated[float, typer.Option("--span", help="span l [m]")]
