@@ -123,9 +123,8 @@ def main(argv: list[str] | None = None) -> None:
         # usage errors of the (vendored) click under Typer: unknown command or option, bad option value
         if hasattr(exc, "format_message") and hasattr(exc, "exit_code"):
             message = exc.format_message()
-            if type(exc).__name__ == "NoArgsIsHelpError" or not message:  # no arguments: the help, as asked
-                if message:
-                    print(message)
+            if type(exc).__name__ == "NoArgsIsHelpError":  # no arguments: its message is the help, as asked
+                print(message)
                 raise SystemExit(0) from None
             print(f"ditchsim: error: {message}", file=sys.stderr)
             raise SystemExit(2) from None

@@ -84,12 +84,13 @@ def save_figure(fig, path: str | os.PathLike[str], dpi: int = 120) -> Path:
     target = Path(path)
     fig.tight_layout()
     fmt = target.suffix.lstrip(".").lower() or "png"
-    if fmt not in fig.canvas.get_supported_filetypes():
+    formats = fig.canvas.get_supported_filetypes()
+    if fmt not in formats:
         plt.close(fig)
         from ditchsim.errors import InputError
 
         raise InputError(f"{os.fspath(target)!r}: Matplotlib cannot write a {fmt!r} figure (use one of "
-                         f"{', '.join(sorted(fig.canvas.get_supported_filetypes()))})")
+                         f"{', '.join(sorted(formats))})")
     with atomic_path(target, suffix=target.suffix or ".png") as tmp:
         fig.savefig(tmp, format=fmt, dpi=dpi)
     plt.close(fig)

@@ -68,6 +68,19 @@ def _plot_files(run_dir) -> None:
         typer.echo(f"plot: {probes}")
 
 
+def _run_case(case, out_dir, resume=None, **kwargs):
+    """:func:`ditchsim.sph.run.run_case`; after Ctrl-C (the run wrote its summary, its checkpoints stay) the one
+    line says how to continue it: rerunning the same command would start it again from step 0."""
+    from ditchsim.sph.run import run_case
+
+    try:
+        return run_case(case, out_dir, resume=resume, **kwargs)
+    except KeyboardInterrupt:
+        typer.echo(f"ditchsim: interrupted (Ctrl-C); continue from its last checkpoint with: ditchsim run "
+                   f"--resume {resume if resume is not None else out_dir}", err=True)
+        raise SystemExit(130) from None
+
+
 def register(app: typer.Typer) -> None:
     """Add this layer's commands to the top-level app."""
 
@@ -90,18 +103,11 @@ def register(app: typer.Typer) -> None:
             show_default=False)] = None,
     ) -> None:
         """Run an SPH water-impact case; write forces, probes, snapshots, checkpoints and a force plot."""
-        from ditchsim.sph.run import run_case
-
         if max_steps is not None and max_steps < 1:
             raise InputError(f"--max-steps = {max_steps} must be >= 1")
         c = _load(case, set_ or [], resume)
         out_dir = None if resume is not None and out is None else (out or Path("runs") / c.case.name)
-        try:
-            summary = run_case(c, out_dir, resume=resume, progress=not no_progress, max_steps=max_steps)
-        except KeyboardInterrupt:  # the run wrote its summary; its checkpoints stay
-            typer.echo(f"ditchsim: interrupted (Ctrl-C); continue from its last checkpoint with: ditchsim run "
-                       f"--resume {resume if resume is not None else out_dir}", err=True)
-            raise SystemExit(130) from None
+        summary = _run_case(c, out_dir, resume=resume, progress=not no_progress, max_steps=max_steps)
         plottable = c.body.shape != "none" or isinstance(c.water.column_width, float)
         if summary.status == "completed" and plottable:
             _plot(summary.run_dir)
@@ -118,15 +124,8 @@ def register(app: typer.Typer) -> None:
         no_progress: Annotated[bool, typer.Option("--no-progress", help="No progress bar.")] = False,
     ) -> None:
         """The paper's ditching plate (Fig. 11): plate30_inclined in SPH, plotted beside Eq. 14."""
-        from ditchsim.sph.run import run_case
-
         c = _load(DEMO_CASE, set_ or [], None)
-        try:
-            summary = run_case(c, out, progress=not no_progress)
-        except KeyboardInterrupt:
-            typer.echo(f"ditchsim: interrupted (Ctrl-C); continue from its last checkpoint with: ditchsim run "
-                       f"--resume {out}", err=True)
-            raise SystemExit(130) from None
+        summary = _run_case(c, out, progress=not no_progress)
         if summary.status == "completed":
             _plot(summary.run_dir)
         typer.echo(f"run directory: {summary.run_dir}")

@@ -446,9 +446,10 @@ def _restore_newest(case: Case, rd: RunDir, sim_cls, console, where: str):
     if not files:
         raise InputError(f"--resume {where!r}: no checkpoint in {rd.checkpoints}")
     problems = []
+    expected = case_hash(case)
     for path in files:
         try:
-            ckpt = load_checkpoint(path, expected_hash=case_hash(case))
+            ckpt = load_checkpoint(path, expected_hash=expected)
             try:
                 sim = sim_cls.restore(case, ckpt.arrays)
             except (KeyError, ValueError, IndexError) as exc:

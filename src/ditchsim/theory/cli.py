@@ -347,14 +347,9 @@ def entry_cmd(
     """Finite-mass entry in time (Eqs 1-2): V(t), y(t), F(t); the peak deceleration goes to stderr."""
     from ditchsim.theory.entry import integrate_entry
 
-    # every option is checked here, before the integration (a non-finite one would make it hang or blow up)
-    check_range("--mass", mass, 0.0, None, lo_open=True, unit="kg")
-    check_range("--vy", vy, 0.0, None, lo_open=True, unit="m/s")
+    # every option is checked before the integration (a non-finite one would make it hang or blow up): the
+    # choices here, the numbers by integrate_entry itself, whose names the error line turns into the options'
     a = _alpha(alpha)
-    check_range("--until-depth", until_depth, 0.0, None, lo_open=True, unit="m")
-    check_range("--gravity", gravity, 0.0, None, unit="m/s^2")
-    check_range("--span", span, 0.0, None, lo_open=True, unit="m")
-    check_range("--rho", rho, 0.0, None, lo_open=True, unit="kg/m^3")
     c_alpha = _c_alpha(c_alpha)
     if model not in ("karman", "wagner", "modified"):
         raise InputError(f"--model = {model!r} is unknown; allowed: karman, wagner, modified")
