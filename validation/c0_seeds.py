@@ -8,7 +8,7 @@ same seeds, the fluid's start positions displaced at random by up to +-0.05 dx (
 resolves; ``validation/force_noise.py``, study 4), and the seeds' mean is compared.
 
 Set-up: the 30 deg plate and the 30 deg wedge (bundled ``plate30``, ``wedge30``), vertical entry at 10 m/s,
-gravity off, dx = 0.01 m, in the quick reproduction's domain (1.5 m of water below and beside the body:
+gravity off, dx = 0.01 m (``--dx``), in the quick reproduction's domain (1.5 m of water below and beside the body:
 ``ditchsim.reproduce.plan.OPEN_WATER``), for c0 = factor x the rule's speed (``numerics.c0_factor``) with the
 factors 10 (the rule), 20 and 40. All factors run in the same tank. At factor 10 no echo of its walls comes
 back within the run; at 20 and 40 the echoes do, and that is part of what a finite c0 does: as c0 grows
@@ -26,17 +26,24 @@ Monaghan 1994, J. Comput. Phys. 110, 399-406), each with its standard error and 
 the rule's bias (C(0.1) - C_inf) / C_inf. The similarity solution's wedge force (Zhao & Faltinsen 1993, as
 fitted by Wen et al. 2022: ``validation/wedge_similarity.csv``) is printed beside the wedge's.
 
-Run by hand (about 1.2 h on a shared 2-core machine, one process per body with ``--bodies``); each run is kept
-in runs/force_noise/, so an interrupted study goes on where it stopped, and ``--report-only`` prints from
-what is there::
+Run by hand (at dx = 0.01 m about 1.2 h on a shared 2-core machine, one process per body with ``--bodies``; at
+the quick reproduction's dx = 0.015 m, ``--dx 0.015``, about 18 min); each run is kept in runs/force_noise/, so
+an interrupted study goes on where it stopped, and ``--report-only`` prints from what is there. ``--record``
+writes the result into ``ditchsim/reproduce/c0_bias.json``, one measurement per spacing, which the
+reproduction's C_alpha verdicts count as the rule's sound-speed bias (:mod:`ditchsim.reproduce.c0_bias`).
+Plates coarser than a third of their 0.03 m are thickened to three spacings, as the reproduction does
+(``ditchsim.reproduce.plan.PLATE_THICKNESS``)::
 
-    nice -n 10 .venv/bin/python validation/c0_seeds.py --md docs/c0-study/seeds.md
+    nice -n 10 .venv/bin/python validation/c0_seeds.py --md docs/c0-study/seeds.md --record
+    nice -n 10 .venv/bin/python validation/c0_seeds.py --dx 0.015 --md docs/c0-study/seeds-dx0.015.md --record
 """
 
 from __future__ import annotations
 
 import argparse
+import datetime
 import math
+import shlex
 import sys
 import time
 from pathlib import Path
@@ -47,21 +54,30 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import force_noise as fn  # noqa: E402  (the seeds' runs: one Spec, one simulate, one cache)
 from ditchsim.post.fits import power_limit  # noqa: E402
-from ditchsim.reproduce.plan import OPEN_WATER  # noqa: E402
+from ditchsim.provenance import code_identity, code_label  # noqa: E402
+from ditchsim.reproduce import c0_bias  # noqa: E402
+from ditchsim.reproduce.plan import OPEN_WATER, PLATE_THICKNESS  # noqa: E402
 
 FACTORS = (10.0, 20.0, 40.0)
 SEEDS = {"plate30": 8, "wedge30": 6}
 DX = 0.01
 
 
-def specs(bodies: dict[str, int] = SEEDS, factors: tuple[float, ...] = FACTORS) -> list[fn.Spec]:
+def _thickness(case: str, dx: float) -> tuple[str, ...]:
+    """A plate's thickness override at ``dx``: three spacings where that exceeds the bundled 0.03 m."""
+    t = max(PLATE_THICKNESS, round(3.0 * dx, 9))
+    return (f"body.thickness={t:g}",) if case.startswith("plate") and t > PLATE_THICKNESS else ()
+
+
+def specs(bodies: dict[str, int] = SEEDS, factors: tuple[float, ...] = FACTORS, dx: float = DX) -> list[fn.Spec]:
     """Seed by seed, every factor of a seed together (an interrupted study leaves whole seeds)."""
     out = []
     for case, n in bodies.items():
         for k in range(1, n + 1):
             for f in factors:
-                out.append(fn.Spec(case, DX, "perturbed", seed=k, perturb=fn.ENSEMBLE_PERTURB, domain=OPEN_WATER,
-                                   face_bins=case.startswith("plate"), c0_factor=None if f == 10.0 else f))
+                out.append(fn.Spec(case, dx, "perturbed", seed=k, perturb=fn.ENSEMBLE_PERTURB, domain=OPEN_WATER,
+                                   face_bins=case.startswith("plate"), c0_factor=None if f == 10.0 else f,
+                                   numerics=_thickness(case, dx)))
     return out
 
 
@@ -87,15 +103,21 @@ def _similarity_30() -> tuple[float, float]:
     return row[3], row[4]
 
 
-def report(results: dict[tuple[str, float], list[float]], steps: dict[tuple[str, float], list[int]]) -> None:
+def report(results: dict[tuple[str, float], list[float]], steps: dict[tuple[str, float], list[int]],
+           dx: float = DX) -> dict:
+    """Print the study's tables; return its measurement as :mod:`ditchsim.reproduce.c0_bias` keeps it (the
+    combined biases NaN where a body lacks a factor)."""
     biases: dict[int, list[tuple[float, float]]] = {1: [], 2: []}  # per model: each body's factor-10 bias
+    entry: dict = {"dx": dx, "bodies": {}, "combined": {}}
     for case in SEEDS:
         got = [(f, np.array(results[(case, f)])) for f in FACTORS if len(results.get((case, f), [])) >= 2]
         if not got:
             continue
         name = "C_alpha" if case.startswith("plate") else "F / (rho V^3 t)"
-        print(f"\n{case} at dx = {DX:g} m, 10 m/s, in {', '.join(OPEN_WATER)}: {name} of each seed, the seeds' "
-              f"mean +- its standard error, and the change against the rule's factor 10")
+        thick = f", {_thickness(case, dx)[0]}" if _thickness(case, dx) else ""
+        print(f"\n{case} at dx = {dx:g} m{thick}, 10 m/s, in {', '.join(OPEN_WATER)}: {name} of each seed, the "
+              f"seeds' mean +- its standard error, and the change against the rule's factor 10")
+        body = entry["bodies"].setdefault(case, {"seeds": 0, "factors": {}, "fits": {}})
         print("| c0 factor | seeds | " + " | ".join(f"seed {k}" for k in range(1, SEEDS[case] + 1))
               + " | mean | spread | change against factor 10 | steps |")
         print("|---|---|" + "---|" * SEEDS[case] + "---|---|---|---|")
@@ -114,6 +136,9 @@ def report(results: dict[tuple[str, float], list[float]], steps: dict[tuple[str,
             ms.append(1.0 / f)
             cs.append(mean)
             ses.append(se)
+            body["seeds"] = max(body["seeds"], int(c.size))
+            body["factors"][f"{f:g}"] = {"mean": mean, "stderr": se, "seeds": int(c.size),
+                                         "steps": int(np.mean(steps[(case, f)]))}
         if len(ms) < 3:
             continue
         m, c, se = np.array(ms), np.array(cs), np.array(ses)
@@ -125,6 +150,8 @@ def report(results: dict[tuple[str, float], list[float]], steps: dict[tuple[str,
             fit = power_limit(m, c, se, power)
             (b10, u10), (b20, u20) = fit.bias(0.1), fit.bias(0.05)
             biases[power].append((b10, u10))
+            body["fits"][("M", "M2")[power - 1]] = {"limit": fit.limit, "limit_stderr": fit.limit_stderr,
+                                                    "bias_rule": b10, "bias_rule_stderr": u10, "chi2": fit.chi2}
             print(f"| {label} | {fit.limit:.3f} +- {fit.limit_stderr:.3f} | {100 * b10:+.1f} +- {100 * u10:.1f} % | "
                   f"{100 * b20:+.1f} +- {100 * u20:.1f} % | {fit.chi2:.2f} |")
         if not case.startswith("plate"):
@@ -141,8 +168,10 @@ def report(results: dict[tuple[str, float], list[float]], steps: dict[tuple[str,
             w = 1.0 / b[:, 1] ** 2
             mean, se = float(np.sum(w * b[:, 0]) / w.sum()), float(1.0 / math.sqrt(w.sum()))
             half = 0.5 ** power  # the model's bias at factor 20 is this times factor 10's
+            entry["combined"][("M", "M2")[power - 1]] = [mean, se]
             print(f"| {label} | {100 * mean:+.1f} +- {100 * se:.1f} % | {100 * half * mean:+.1f} +- "
                   f"{100 * half * se:.1f} % |")
+    return entry
 
 
 def main(argv=None) -> int:
@@ -150,7 +179,12 @@ def main(argv=None) -> int:
     ap.add_argument("--report-only", action="store_true", help="print from the runs already made; run nothing")
     ap.add_argument("--md", type=Path, help="also write what is printed to this markdown file")
     ap.add_argument("--bodies", default=",".join(SEEDS), help="of " + ", ".join(SEEDS))
+    ap.add_argument("--dx", type=float, default=DX, help=f"particle spacing [m] (default {DX:g})")
+    ap.add_argument("--record", action="store_true",
+                    help="write the rule's bias into ditchsim/reproduce/c0_bias.json (needs every body and factor)")
+    argv = sys.argv[1:] if argv is None else list(argv)
     args = ap.parse_args(argv)
+    args.command = shlex.join(["python", "validation/c0_seeds.py", *argv])
     if args.md is not None:
         return fn._tee(args.md, lambda: _run(args), "Sound speed", "c0_seeds.py")
     return _run(args)
@@ -161,7 +195,7 @@ def _run(args) -> int:
     results: dict[tuple[str, float], list[float]] = {}
     steps: dict[tuple[str, float], list[int]] = {}
     t0 = time.perf_counter()
-    for s in specs(bodies):
+    for s in specs(bodies, dx=args.dx):
         path = fn.CACHE / f"{s.key}.npz"
         if args.report_only and not path.exists():
             continue
@@ -171,8 +205,16 @@ def _run(args) -> int:
         steps.setdefault((s.case, f), []).append(int(d["steps"]))
         print(f"{s.key}: {int(d['steps'])} steps, {float(d['wall_s']):.0f} s, C = {results[(s.case, f)][-1]:.4f}",
               file=sys.stderr, flush=True)
-    report(results, steps)
+    entry = report(results, steps, args.dx)
     print(f"\ntotal wall time {time.perf_counter() - t0:.0f} s")
+    if args.record:
+        if set(entry["combined"]) != set(c0_bias.MODELS):
+            print("--record: not every body has two or more seeds at every factor; nothing recorded", file=sys.stderr)
+            return 1
+        entry.update(date=datetime.date.today().isoformat(), command=args.command,
+                     code=code_label(code_identity()))
+        c0_bias.merge(entry)
+        print(f"recorded in {c0_bias.FILE}", file=sys.stderr)
     return 0
 
 

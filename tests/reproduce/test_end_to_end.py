@@ -1,7 +1,7 @@
-"""One study of ``ditchsim reproduce`` end to end with the real solver at the coarsest spacing the plates
-allow (dx = 0.01 m, their thickness): runs, fits, figures, CSV and the report's structure. To keep the
-default suite short, the quick mode is cut to two angles (15 and 45 deg) and its biases to those of the
-45 deg plate (the cheapest: c0 = 157 m/s)."""
+"""One study of ``ditchsim reproduce`` end to end with the real solver at the quick mode's spacing (its plates
+thickened to three spacings): runs, fits, figures, CSV and the report's structure. To keep the default suite
+short, the quick mode is cut to two angles (15 and 45 deg) and its biases to those of the 45 deg plate (the
+cheapest: c0 = 157 m/s)."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ from ditchsim.reproduce.plan import MODES
 def test_calpha_study_end_to_end(tmp_path, monkeypatch):
     monkeypatch.setitem(MODES, "quick", dataclasses.replace(MODES["quick"], angles=(15.0, 45.0)))
     monkeypatch.setattr(plan, "BIAS_ANGLES", (45.0,))
-    res = reproduce(tmp_path, "quick", ["calpha"], dx=0.01, progress=False)
+    res = reproduce(tmp_path, "quick", ["calpha"], progress=False)
     assert not res.failed_runs
     assert not res.numerics_differ  # one numerical set-up for every run
     text = res.report.read_text()

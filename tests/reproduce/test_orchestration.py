@@ -135,15 +135,16 @@ def test_a_study_that_raises_is_reported_failed_and_the_others_go_on(fake, tmp_p
     assert "study guided failed (in the report): RuntimeError: synthetic analysis failure" in capsys.readouterr().err
 
 
-def test_setup_lists_what_differs_between_the_runs_and_the_gravity_of_their_cases(fake, tmp_path):
+@pytest.mark.parametrize("mode", ["quick", "full"])
+def test_setup_lists_what_differs_between_the_runs_and_the_gravity_of_their_cases(fake, tmp_path, mode):
     from collections import Counter
 
     from ditchsim.cases import load_case
     from ditchsim.reproduce.plan import C0_CHECK
 
-    quick = MODES["quick"]
+    quick = MODES[mode]
     specs = runs_for("calpha", quick)  # the angles' plates and their bias checks
-    res = reproduce(tmp_path, "quick", ["calpha"], progress=False)
+    res = reproduce(tmp_path, mode, ["calpha"], progress=False)
     text = res.report.read_text()
     lines = text.splitlines()
     assert f"physics.gravity = 0 m/s^2 in all {len(specs)} completed runs." in text
@@ -155,9 +156,12 @@ def test_setup_lists_what_differs_between_the_runs_and_the_gravity_of_their_case
     row = next(ln for ln in lines if ln.startswith("| body.alpha_deg |"))
     assert all(f"{a} ({n})" in row for a, n in alphas.items()), row
     checks = [s for s in specs if C0_CHECK in s.overrides]
-    assert checks
-    row = next(ln for ln in lines if ln.startswith("| numerics.c0_factor |") and "(" in ln)
-    assert f"{C0_CHECK.split('=')[1]} ({len(checks)})" in row and all(s.dirname in row for s in checks), row
+    assert bool(checks) == quick.c0_pair  # the quick mode runs no sound-speed pair
+    rows = [ln for ln in lines if ln.startswith("| numerics.c0_factor |") and "(" in ln]
+    if checks:
+        assert f"{C0_CHECK.split('=')[1]} ({len(checks)})" in rows[0] and all(s.dirname in rows[0] for s in checks)
+    else:
+        assert not rows
     n_big = sum(s.domain == quick.big_domain for s in specs)
     row = next(ln for ln in lines if ln.startswith("| domain |"))
     assert f"({len(specs) - n_big} runs)" in row and f"({n_big} runs)" in row, row

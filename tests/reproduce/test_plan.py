@@ -116,13 +116,15 @@ def test_modes_run_in_open_water_and_check_it_in_a_domain_twice_as_deep():
 
 
 def test_bias_checks_are_the_bias_angles_plates_the_wedge_and_the_travelling_plate():
+    assert not MODES["quick"].c0_pair and MODES["full"].c0_pair  # quick counts the seeded c0 bias instead
     for m in MODES.values():
-        plates = [s for a in BIAS_ANGLES for s in (plate_spec(a, m, big=True), c0_check_spec(plate_spec(a, m)))]
+        def pair(spec, m=m):
+            return [c0_check_spec(spec)] if m.c0_pair else []
+        plates = [s for a in BIAS_ANGLES for s in (plate_spec(a, m, big=True), *pair(plate_spec(a, m)))]
         assert bias_specs(m, wedge=False) == plates
         extra = [s for s in bias_specs(m) if s not in plates]
         # the 55/20 m/s plate gets the confinement check only
-        assert extra == [wedge_spec(30.0, m, big=True), c0_check_spec(wedge_spec(30.0, m)),
-                         table2_spec(1, m, big=True)]
+        assert extra == [wedge_spec(30.0, m, big=True), *pair(wedge_spec(30.0, m)), table2_spec(1, m, big=True)]
         assert all(s.dx == m.dx for s in bias_specs(m))
 
 
@@ -133,7 +135,8 @@ def test_the_calpha_study_makes_its_own_bias_checks():
         runs = runs_for("calpha", m)
         assert runs == [plate_spec(a, m) for a in m.angles] + bias_specs(m, wedge=False)
         for a in BIAS_ANGLES:
-            for s in (plate_spec(a, m), plate_spec(a, m, big=True), c0_check_spec(plate_spec(a, m))):
+            pair = (c0_check_spec(plate_spec(a, m)),) if m.c0_pair else ()
+            for s in (plate_spec(a, m), plate_spec(a, m, big=True), *pair):
                 assert s in runs, (m.name, s.dirname)
 
 
@@ -182,8 +185,9 @@ def test_table2_runs_have_the_papers_speeds_and_eq13_normal_speed():
 def test_modes_and_study_names_are_checked():
     assert resolve_mode("full").dx == 0.005
     assert resolve_mode("quick", 0.01).ladder == (0.01, 0.005)
-    with pytest.raises(InputError, match="--dx"):
-        resolve_mode("quick", 0.02)  # coarser than the plates' thickness
+    assert resolve_mode("quick", 0.02).ladder == (0.02, 0.01)
+    with pytest.raises(InputError, match=r"--dx = 0.03 is outside the allowed range \(0, 0.02\]"):
+        resolve_mode("quick", 0.03)  # coarser than any spacing measured
     with pytest.raises(InputError, match="mode 'slow'"):
         resolve_mode("slow")
     assert resolve_studies(["guided,calpha"]) == ["calpha", "guided"]
@@ -207,3 +211,36 @@ def test_reproduce_dx_reaches_the_3d_study_too():
         given = c3d_specs(resolve_mode(name, 0.008))
         assert given and {s.dx for s in given} == {0.008}, name
         assert all("_dx0.008" in s.dirname for s in given)
+
+
+def test_every_plate_has_three_rows_of_particles_across_and_one_thickness_down_the_ladder():
+    """2 h = 3 dx: a plate three spacings thick fills the kernel support across it. The ladder refines one body,
+    so every plate of a mode's 2D studies (every rung, both domains, the checks) has the same thickness; full
+    mode runs the bundled plates as they are. (The c3d study's 3D plates and their 2D references share their
+    own spacing and thickness; C_3D is their ratio.)"""
+    from ditchsim.reproduce.plan import PLATE_THICKNESS
+
+    for m in (*MODES.values(), resolve_mode("quick", 0.02), resolve_mode("full", 0.008)):
+        thick = set()
+        for n in study_names():
+            if n in ("c3d", "fsi"):
+                continue
+            for s in runs_for(n, m):
+                case = load_case(s.case, list(s.all_overrides))
+                if case.body.shape == "plate":
+                    assert case.body.thickness >= 3.0 * s.dx - 1e-12, (m.name, s.dirname)
+                    thick.add(case.body.thickness)
+        assert len(thick) == 1, (m.name, thick)
+        assert thick == {max(PLATE_THICKNESS, 3.0 * max(m.ladder))}, m.name
+    assert all("body.thickness" not in o for n in study_names() for s in runs_for(n, MODES["full"])
+               for o in s.overrides)
+
+
+def test_the_coupled_runs_keep_their_own_spacing_unless_dx_is_given():
+    """The quick mode's coarser water does not reach the coupled runs (the gate is 5 mm thick, at a fifth of
+    the spacing); ``reproduce --dx`` does."""
+    from ditchsim.reproduce.plan import FSI_DX, fsi_specs
+
+    for name, m in MODES.items():
+        assert [s.dx for s in fsi_specs(m)] == [FSI_DX[name], round(FSI_DX[name] / 5.0, 6), FSI_DX[name]]
+    assert [s.dx for s in fsi_specs(resolve_mode("quick", 0.008))] == [0.008, 0.0016, 0.008]

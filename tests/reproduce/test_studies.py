@@ -9,7 +9,9 @@ width, a chosen wetted length; nothing is captured output.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -46,7 +48,21 @@ from ditchsim.theory.added_mass import width_factor
 from ditchsim.theory.plate import C_ALPHA_TABLE, c_alpha_fit, force_inclined
 from ditchsim.theory.wedge import force_constant_speed
 
-QUICK = MODES["quick"]
+#: the quick mode with the sound-speed pair that full mode runs, so that the pair's logic is tested at the quick
+#: mode's spacing (the quick mode itself runs none: test_calpha_without_a_pair_*)
+QUICK = dataclasses.replace(MODES["quick"], c0_pair=True)
+
+
+@pytest.fixture(autouse=True)
+def _no_seeded_c0_bias(tmp_path_factory, monkeypatch):
+    """The C_alpha budget's sound-speed term is the bundled seeded measurement (ditchsim.reproduce.c0_bias)
+    where there is one: here none, so that the studies count the bias checks built into their runs; the
+    tests of the seeded term write their own file."""
+    from ditchsim.reproduce import c0_bias
+
+    monkeypatch.setattr(c0_bias, "FILE", tmp_path_factory.mktemp("c0") / "none.json")
+
+
 ROWS = 240  # rows of forces.csv, evenly spaced in depth up to run.until_depth
 NOISE = 0.02  # relative noise of the noisy laws
 
@@ -271,7 +287,7 @@ def test_calpha_counts_the_biases_of_the_plate_whose_biases_are_the_larger(tmp_p
         assert m[f"c_alpha_{a:g}_budget"] == pytest.approx(_budget(m, a, abs(domain), abs(c0)), rel=1e-9), a
     text = "\n".join(sec.lines)
     assert f"measured on the {angle:g} deg plate" in text
-    assert f"domain bias {100 * abs(domain):.1f} %" in text and f"sound-speed bias {100 * abs(c0):.1f} %" in text
+    assert f"domain bias {100 * abs(domain):.1f} %" in text and f"sound-speed change {100 * abs(c0):.1f} %" in text
     assert c0_check_spec(plate_spec(angle, QUICK)).dirname in text
 
 
@@ -330,6 +346,109 @@ def test_calpha_with_a_bias_check_that_fits_no_value_cannot_tell(tmp_path, unfit
     STUDY_FUNCTIONS["calpha"](_ctx(tmp_path, runs), sec)
     assert all(v.startswith("cannot tell") for v in sec.verdicts.values()), sec.verdicts
     assert math.isnan(sec.metrics["c0_bias"])
+
+
+def _seeded_entry(dx: float, m: tuple[float, float], m2: tuple[float, float]) -> dict:
+    return {"dx": dx, "date": "2026-12-21", "command": "python validation/c0_seeds.py", "code": "0.1.0+test",
+            "bodies": {"plate30": {"seeds": 8}, "wedge30": {"seeds": 6}}, "combined": {"M": list(m), "M2": list(m2)}}
+
+
+def test_the_seeded_c0_bias_is_the_nearest_spacings_under_the_more_conservative_model(tmp_path):
+    from ditchsim.reproduce import c0_bias
+
+    f = tmp_path / "c0_bias.json"
+    assert c0_bias.seeded_bias(0.01, f) is None  # no file
+    c0_bias.merge(_seeded_entry(0.01, (-0.028, 0.024), (-0.023, 0.017)), f)
+    c0_bias.merge(_seeded_entry(0.016, (-0.01, 0.01), (-0.04, 0.01)), f)
+    c0_bias.merge(_seeded_entry(0.016, (-0.01, 0.01), (-0.03, 0.01)), f)  # replaces the one at the same dx
+    assert [e["dx"] for e in c0_bias.load(f)] == [0.01, 0.016]
+    b = c0_bias.seeded_bias(0.01, f)
+    assert (b.dx, b.bias, b.stderr, b.model, b.other) == (0.01, -0.028, 0.024, "M", (-0.023, 0.017))
+    assert b.rms == pytest.approx(math.hypot(0.028, 0.024))
+    b = c0_bias.seeded_bias(0.015, f)  # nearer 0.016 than 0.01
+    assert (b.dx, b.bias, b.model) == (0.016, -0.03, "M2")
+    assert c0_bias.seeded_bias(0.005, f).dx == 0.01
+    text = c0_bias.seeded_bias(0.016, f).describe()
+    assert "-3.0 +- 1.0 % (C_inf + b M^2; C_inf + a M: -1.0 +- 1.0 %)" in text and "dx = 0.016 m" in text
+    assert "8 seeds of plate30, 6 seeds of wedge30" in text
+
+
+def test_the_bundled_seeded_c0_biases_combine_their_bodies_by_inverse_variance():
+    """Each measurement in the package: both bodies and every factor seeded, and its combined bias the
+    1 / se^2-weighted mean of the bodies' biases of the rule, for both models."""
+    from ditchsim.reproduce import c0_bias
+
+    entries = c0_bias.load(Path(c0_bias.__file__).with_name("c0_bias.json"))
+    assert entries and {e["dx"] for e in entries} >= {0.01}
+    for e in entries:
+        assert set(e["bodies"]) == {"plate30", "wedge30"}
+        for body in e["bodies"].values():
+            assert set(body["factors"]) == {"10", "20", "40"} and min(f["seeds"] for f in body["factors"].values()) >= 2
+        for model in c0_bias.MODELS:
+            b = np.array([[v["fits"][model]["bias_rule"], v["fits"][model]["bias_rule_stderr"]]
+                          for v in e["bodies"].values()])
+            w = 1.0 / b[:, 1] ** 2
+            assert e["combined"][model] == pytest.approx([np.sum(w * b[:, 0]) / w.sum(), 1.0 / math.sqrt(w.sum())])
+
+
+def test_calpha_counts_the_seeded_sound_speed_bias_and_the_plates_larger_domain_bias(tmp_path, monkeypatch):
+    """With a seeded measurement the budget's sound-speed term is the rule's bias, not the pair's change;
+    the domain term is the plate whose domain bias is the larger, whatever its pair's change."""
+    from ditchsim.reproduce import c0_bias
+
+    f = tmp_path / "c0_bias.json"
+    c0_bias.merge(_seeded_entry(QUICK.dx, (-0.03, 0.02), (-0.02, 0.01)), f)
+    monkeypatch.setattr(c0_bias, "FILE", f)
+    # the 15 deg plate's pair change (+10 %) would make its biases the larger; its domain bias is the smaller
+    biases = {15.0: (0.99, 1.10), 30.0: (0.95, 1.01)}
+    sec = _section("calpha")
+    STUDY_FUNCTIONS["calpha"](_ctx(tmp_path, _calpha_runs(tmp_path, biases=biases)), sec)
+    m = sec.metrics
+    assert m["domain_bias"] == pytest.approx(-0.05, abs=1e-9) and m["c0_bias"] == pytest.approx(0.01, abs=1e-9)
+    assert (m["rule_c0_bias"], m["rule_c0_bias_stderr"], m["rule_c0_dx"]) == (-0.03, 0.02, QUICK.dx)
+    for a in QUICK.angles:
+        key = f"c_alpha_{a:g}"
+        c = m[key]
+        terms = [m[f"{key}_stderr"], PAPER_C_ROUNDING, math.hypot(0.05, m["domain_bias_stderr"]) * c,
+                 math.hypot(0.03, 0.02) * c]
+        if math.isfinite(m[f"{key}_resolution"]):
+            terms.append(m[f"{key}_resolution"])
+        assert m[f"{key}_budget"] == pytest.approx(math.sqrt(sum(t * t for t in terms)), rel=1e-9), a
+        assert sec.verdicts[key] == "agrees"
+    text = "\n".join(sec.lines)
+    assert "measured on the 30 deg plate" in text and "validation/c0_seeds.py" in text
+    assert "-3.0 +- 2.0 % (C_inf + a M" in text
+
+
+@pytest.mark.parametrize("seeded", [True, False])
+def test_calpha_without_a_pair_counts_the_seeded_bias_or_cannot_tell(tmp_path, monkeypatch, seeded):
+    """The quick mode runs no sound-speed pair: its verdicts count the seeded measurement of the rule's bias,
+    and without one they cannot be made."""
+    from ditchsim.reproduce import c0_bias
+
+    mode = MODES["quick"]
+    assert not mode.c0_pair
+    if seeded:
+        f = tmp_path / "c0_bias.json"
+        c0_bias.merge(_seeded_entry(mode.dx, (-0.03, 0.02), (-0.02, 0.01)), f)
+        monkeypatch.setattr(c0_bias, "FILE", f)
+    runs = [o for o in _calpha_runs(tmp_path, mode=mode) if "_c0x2" not in o.spec.dirname]
+    assert {o.spec.dirname for o in runs} >= {s.dirname for s in runs_for("calpha", mode)}
+    sec = _section("calpha")
+    STUDY_FUNCTIONS["calpha"](_ctx(tmp_path, runs, mode), sec)
+    m = sec.metrics
+    text = "\n".join(sec.lines)
+    assert "this mode runs no sound-speed pair" in text and not sec.missing
+    assert m["domain_bias"] == pytest.approx(-0.05, abs=1e-9) and math.isnan(m["c0_bias"])
+    if seeded:
+        assert set(sec.verdicts.values()) == {"agrees"}, sec.verdicts
+        c = m["c_alpha_20"]
+        assert m["c_alpha_20_budget"] == pytest.approx(math.sqrt(
+            m["c_alpha_20_stderr"] ** 2 + PAPER_C_ROUNDING ** 2 + (0.05 ** 2 + m["domain_bias_stderr"] ** 2) * c ** 2
+            + (0.03 ** 2 + 0.02 ** 2) * c ** 2), rel=1e-9)
+    else:
+        assert all(v.startswith("cannot tell") for v in sec.verdicts.values()), sec.verdicts
+        assert "no verdict is made" in text
 
 
 # ------------------------------------------------------------------------------------------------ vertical
@@ -524,7 +643,7 @@ def test_resolution_recovers_the_changes_built_into_the_ladder_and_the_checks(tm
     assert max(BIAS_ANGLES, key=lambda a: math.hypot(*(r - 1.0 for r in _CHECKS[f"plate{a:g}"]))) == 30.0
     assert "are those of the 30 deg plate" in text and "(for the 30 deg plate)" in text
     # noiseless laws: the changes are exact, their standard errors zero, and every change is resolved
-    assert "domain bias (8.0 % +- 0.0 %)" in text and "sound-speed bias (1.0 % +- 0.0 %)" in text
+    assert "domain bias (8.0 % +- 0.0 %)" in text and "the sound-speed change (1.0 % +- 0.0 %)" in text
     for name in _CHECKS:
         assert m[f"confinement_{name}_stderr"] == pytest.approx(0.0, abs=1e-9), name
     assert "| no |" not in text and "| yes |" in text

@@ -18,11 +18,11 @@ def register(app: typer.Typer) -> None:
 
     @app.command("reproduce")
     def reproduce_cmd(
-        quick: Annotated[bool, typer.Option("--quick", help="Coarse resolution (dx 0.01 m; c3d's 3D runs 0.02 "
-                                                            "m) in open water. The default. Not 15 minutes: on 2 "
-                                                            "cores its 2D runs' times add up to 92 min "
-                                                            "(docs/reproduction, a shared machine), the c3d "
-                                                            "study's to 16 min.")] = False,
+        quick: Annotated[bool, typer.Option("--quick", help="Coarse resolution (dx 0.015 m, the plates "
+                                                            "thickened to 0.045 m; c3d's 3D runs 0.02 m, fsi's "
+                                                            "0.01 m) in open water. The default. On 2 cores the "
+                                                            "22 runs of the 2D studies take about 16 min "
+                                                            "(docs/reproduction), the c3d study's 16 min.")] = False,
         full: Annotated[bool, typer.Option("--full", help="Converged resolution (dx 0.005 m) and the "
                                                           "resolution ladder 0.01 / 0.005 / 0.0025 m: hours.")] = False,
         out: Annotated[Path | None, typer.Option(
@@ -32,9 +32,11 @@ def register(app: typer.Typer) -> None:
             "--only", help="Only these studies (repeatable or comma-separated): added_mass, vertical, calpha, "
                            "inclined, equivalence, guided, resolution, fsi, c3d.", show_default=False)] = None,
         dx: Annotated[float | None, typer.Option(
-            "--dx", help="Particle spacing of every run instead of the mode's [m] (at most 0.01: the "
-                         "0.03 m plates keep three rows of particles), the 3D runs of c3d included (their own "
-                         "default is 0.02 in quick mode, 0.01 in full); the resolution ladder becomes dx, dx / 2.",
+            "--dx", help="Particle spacing of every run instead of the mode's [m] (at most 0.02; above 0.01 the "
+                         "plates are thickened to three spacings, so that three rows of particles fill the kernel "
+                         "support across), the 3D runs of c3d and the coupled runs of fsi included (their own "
+                         "defaults: 0.02 and 0.01 m in quick mode, 0.01 and 0.005 m in full); the resolution "
+                         "ladder becomes dx, dx / 2.",
             show_default=False)] = None,
         retry_failed: Annotated[bool, typer.Option("--retry-failed",
                                                    help="Run again the runs that failed before.")] = False,

@@ -28,6 +28,7 @@ class Mode:
     big_tag: str = ""
     ladder_cases: tuple[str, ...] = ()  # keys of LADDER_CASES refined down the ladder (all when empty)
     dx_given: bool = False  # dx came from `reproduce --dx`: the 3D study's runs take it too
+    c0_pair: bool = True  # the bias checks include the sound-speed pair (2 x c0)
 
 
 #: open water. A weakly-compressible body feels a wall only once the wall's echo returns: after
@@ -48,10 +49,16 @@ FULL_LARGER_WATER = ("water.depth=4.0", "tank.clearance=4.0")
 BIAS_ANGLES = (15.0, 30.0)
 
 MODES = {
-    # the plates are 0.03 m thick: at dx <= 0.01 m three rows of particles fill the kernel support across.
-    # quick refines only the two cheapest ladder cases (the 30 deg plate and wedge) to dx / 2.
-    "quick": Mode("quick", 0.01, (0.01, 0.005), (10.0, 15.0, 20.0, 30.0, 45.0, 60.0),
-                  OPEN_WATER, "D1.5", LARGER_WATER, "D3", ("plate30", "wedge30")),
+    # quick: the spacing whose runs of the 2D studies take about 15 minutes on 2 cores in open water. Their cost
+    # goes as dx^-3: at dx = 0.01 m they took 92 min on a shared machine, at 0.015 m 16 min on a quiet one.
+    # It divides the water depths, the chord and the plates' thickness (a spacing that does not, 0.016 m, set
+    # the two domains' lattices apart, so that their noise no longer cancels in the confinement check: 8.2
+    # +- 8.4 % against 0.0 +- 0.0 %). It refines only the two cheapest ladder cases (the 30 deg plate and
+    # wedge) to dx / 2, thickens its plates to three spacings (PLATE_THICKNESS), and runs no sound-speed pair:
+    # one pair's change scatters by 15-30 % (+31.7 +- 23.3 % at this dx), so its verdicts count the rule's
+    # bias measured on seeds (ditchsim.reproduce.c0_bias) and the pair would only cost a minute.
+    "quick": Mode("quick", 0.015, (0.015, 0.0075), (10.0, 15.0, 20.0, 30.0, 45.0, 60.0),
+                  OPEN_WATER, "D1.5", LARGER_WATER, "D3", ("plate30", "wedge30"), c0_pair=False),
     "full": Mode("full", 0.005, (0.01, 0.005, 0.0025),
                  (10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 50.0, 60.0), FULL_WATER, "D2.5",
                  FULL_LARGER_WATER, "D4"),
@@ -97,6 +104,23 @@ TABLE2 = (
 
 _BUNDLED_PLATES = {15.0: "plate15", 30.0: "plate30", 45.0: "plate45"}
 
+#: m, the bundled plates' thickness: three rows of particles across, a full kernel support (2 h = 3 dx), down to
+#: dx = 0.01 m. A mode whose coarsest spacing is larger thickens every plate of its runs, on every rung of its
+#: ladder alike, to three of those spacings. C_alpha does not depend on it: the bundled plate30's note (0.760,
+#: 0.749, 0.768 for 0.01, 0.02, 0.03 m at dx = 0.005 m), and 0.030 against 0.060 m at dx = 0.01 m (0.655 and
+#: 0.665, each +- 0.07, one run each).
+PLATE_THICKNESS = 0.03
+
+
+def plate_thickness(mode: Mode) -> float:
+    """The plates' thickness [m] in ``mode``'s runs: :data:`PLATE_THICKNESS`, or three of the coarsest spacings."""
+    return max(PLATE_THICKNESS, round(3.0 * max(mode.ladder), 9))
+
+
+def _plate_overrides(mode: Mode) -> tuple[str, ...]:
+    t = plate_thickness(mode)
+    return () if t == PLATE_THICKNESS else (f"body.thickness={t:g}",)
+
 
 def _domain(mode: Mode, big: bool) -> dict:
     return ({"domain": mode.big_domain, "domain_tag": mode.big_tag} if big else
@@ -106,9 +130,10 @@ def _domain(mode: Mode, big: bool) -> dict:
 def plate_spec(alpha: float, mode: Mode, dx: float | None = None, big: bool = False) -> RunSpec:
     """Vertical 10 m/s entry of a plate at ``alpha`` degrees (bundled where the paper has the angle)."""
     h = mode.dx if dx is None else dx
+    thick = _plate_overrides(mode)
     if alpha in _BUNDLED_PLATES:
-        return RunSpec(f"plate_a{alpha:g}", _BUNDLED_PLATES[alpha], (), h, **_domain(mode, big))
-    return RunSpec(f"plate_a{alpha:g}", "plate30", (f"body.alpha_deg={alpha:g}",), h, **_domain(mode, big))
+        return RunSpec(f"plate_a{alpha:g}", _BUNDLED_PLATES[alpha], thick, h, **_domain(mode, big))
+    return RunSpec(f"plate_a{alpha:g}", "plate30", (f"body.alpha_deg={alpha:g}", *thick), h, **_domain(mode, big))
 
 
 #: half width [m] of the wedges other than the bundled 30 deg one (0.3 m): tall enough for the 0.1 m run,
@@ -142,11 +167,13 @@ def c0_check_spec(spec: RunSpec) -> RunSpec:
 
 def table2_spec(row: int, mode: Mode, dx: float | None = None, big: bool = False) -> RunSpec:
     vx, vy, _, _, case, over = TABLE2[row]
-    return RunSpec(f"plate30_vx{vx:g}_vy{vy:g}", case, over, mode.dx if dx is None else dx, **_domain(mode, big))
+    return RunSpec(f"plate30_vx{vx:g}_vy{vy:g}", case, (*over, *_plate_overrides(mode)), mode.dx if dx is None else dx,
+                   **_domain(mode, big))
 
 
 def equivalent_spec(mode: Mode) -> RunSpec:
-    return RunSpec("plate30_vx0_vy41.76", "plate30_equivalent", (), mode.dx, **_domain(mode, False))
+    return RunSpec("plate30_vx0_vy41.76", "plate30_equivalent", _plate_overrides(mode), mode.dx,
+                   **_domain(mode, False))
 
 
 @dataclass(frozen=True)
@@ -198,23 +225,31 @@ def ladder_specs(mode: Mode, h: float) -> list[RunSpec]:
 
 def bias_specs(mode: Mode, wedge: bool = True) -> list[RunSpec]:
     """The confinement and sound-speed checks: the BIAS_ANGLES plates (and the 30 deg wedge, and the 55/20
-    m/s plate for the confinement of a travelling body) in the larger domain, and with twice the c0."""
+    m/s plate for the confinement of a travelling body) in the larger domain, and with twice the c0 (the plates
+    and the wedge, where the mode runs the sound-speed pair: ``Mode.c0_pair``)."""
     out = []
     for a in BIAS_ANGLES:
-        out += [plate_spec(a, mode, big=True), c0_check_spec(plate_spec(a, mode))]
+        out += [plate_spec(a, mode, big=True), *([c0_check_spec(plate_spec(a, mode))] if mode.c0_pair else [])]
     if wedge:
-        out += [wedge_spec(30.0, mode, big=True), c0_check_spec(wedge_spec(30.0, mode)),
+        out += [wedge_spec(30.0, mode, big=True), *([c0_check_spec(wedge_spec(30.0, mode))] if mode.c0_pair else []),
                 table2_spec(1, mode, big=True)]
     return out
 
 
+#: m, the coupled runs' spacing in each mode (``reproduce --dx`` replaces it): the flaperon section's structure
+#: takes it as its element length, and the elastic gate (5 mm thick) a fifth of it, so the quick mode's coarser
+#: water does not reach them
+FSI_DX = {"quick": 0.01, "full": 0.005}
+
+
 def fsi_specs(mode: Mode) -> list[RunSpec]:
-    """The coupled runs: the flaperon section in the guided ditching at the mode's dx, and the two validation
-    cases of the coupling (the elastic gate at dx / 5, 5 particles across it in full mode; the elastic wedge
-    at the mode's dx)."""
-    return [RunSpec("flaperon_fsi", "flaperon_guided_fsi", (), mode.dx),
-            RunSpec("elastic_gate", "elastic_gate", (), round(mode.dx / 5.0, 6)),
-            RunSpec("elastic_wedge", "elastic_wedge", (), mode.dx)]
+    """The coupled runs: the flaperon section in the guided ditching at :data:`FSI_DX`, and the two validation
+    cases of the coupling (the elastic gate at a fifth of it, 5 particles across it in full mode; the elastic
+    wedge at it)."""
+    dx = mode.dx if mode.dx_given else FSI_DX.get(mode.name, mode.dx)
+    return [RunSpec("flaperon_fsi", "flaperon_guided_fsi", (), dx),
+            RunSpec("elastic_gate", "elastic_gate", (), round(dx / 5.0, 6)),
+            RunSpec("elastic_wedge", "elastic_wedge", (), dx)]
 
 
 #: C_3D in 3D SPH (study c3d): the 30 deg plate at 10 m/s with spans of these multiples of its chord, each as

@@ -25,8 +25,9 @@ from ditchsim.reproduce.studies import STUDY_FUNCTIONS, Context, Section, requir
 __all__ = ["NUMERICS_KEYS", "ReproduceResult", "reproduce", "resolve_mode", "resolve_studies"]
 
 #: the numerical set-up every run must share (all of [numerics] but the spacing, and the c0 choice)
-#: m, the coarsest spacing: the bundled plates (0.03 m thick) keep three particle rows, a full kernel support
-MAX_DX = 0.01
+#: m, the coarsest spacing: the c3d study's quick spacing, and the coarsest at which the 30 deg plate's C_alpha
+#: was measured (0.660 +- 0.080 at dx = 0.02 m, the plate thickened to 0.06 m, against 0.660 +- 0.031 at 0.01 m)
+MAX_DX = 0.02
 NUMERICS_KEYS = ("h_over_dx", "kernel", "cfl", "artificial_viscosity", "density_diffusion", "shifting",
                  "pressure_floor", "c0_factor")
 

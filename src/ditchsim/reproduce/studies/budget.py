@@ -38,6 +38,7 @@ class Biases:
     factor_check: float = math.nan
     domain_se: float = math.nan
     c0_se: float = math.nan
+    pair: bool = True  # the mode runs the sound-speed pair (runs[2]); without it c0 stays NaN, and unneeded
 
     @staticmethod
     def resolved(change: float, se: float) -> str:
@@ -54,7 +55,8 @@ class Biases:
 
     @property
     def measured(self) -> bool:
-        return _finite(self.domain, self.c0)
+        """Every bias the mode checks is measured: the domain bias, and the sound-speed pair's where it runs one."""
+        return _finite(self.domain, self.c0) if self.pair else _finite(self.domain)
 
 
 def ratio_change(a: float, b: float) -> float:
@@ -97,14 +99,17 @@ def paired_change_se(a: RunData | None, b: RunData | None) -> float:
 
 def measured_biases(ctx: Context, make: Callable[[bool], RunSpec]) -> Biases:
     """The domain and sound-speed biases of the quantity of :func:`quantity` for the body of
-    ``make(big)`` (the study's run for ``big=False``, the larger domain's for ``big=True``)."""
+    ``make(big)`` (the study's run for ``big=False``, the larger domain's for ``big=True``); the sound-speed
+    pair's only where the mode runs it (``Mode.c0_pair``: else NaN, and its run not missing)."""
+    pair = ctx.mode.c0_pair
     specs = (make(False), make(True), c0_check_spec(make(False)))
-    runs = [ctx.optional(s) for s in specs]
+    runs = [ctx.optional(s) for s in specs[:3 if pair else 2]] + ([] if pair else [None])
     q = [quantity(r)[0] for r in runs]
     return Biases(ratio_change(q[0], q[1]), ratio_change(q[0], q[2]), q[0], q[1], q[2], specs,
-                  tuple(s for s, r in zip(specs, runs, strict=True) if r is None), _c0(runs[0]), _c0(runs[2]),
+                  tuple(s for s, r in zip(specs[:3 if pair else 2], runs, strict=False) if r is None), _c0(runs[0]),
+                  _c0(runs[2]),
                   *(float(r.case.numerics.c0_factor) if r is not None else math.nan for r in (runs[0], runs[2])),
-                  paired_change_se(runs[0], runs[1]), paired_change_se(runs[0], runs[2]))
+                  paired_change_se(runs[0], runs[1]), paired_change_se(runs[0], runs[2]), pair)
 
 
 def _c0(run: RunData | None) -> float:

@@ -11,6 +11,7 @@ from ditchsim.io.csv import write_csv
 from ditchsim.post import fits as an
 from ditchsim.post.figures import calpha_figure
 from ditchsim.reproduce import plan
+from ditchsim.reproduce.c0_bias import SeededBias, seeded_bias
 from ditchsim.reproduce.plan import plate_spec
 from ditchsim.reproduce.studies.budget import Biases, Budget, measured_biases, verdict
 from ditchsim.reproduce.studies.common import (
@@ -34,28 +35,55 @@ from ditchsim.theory.plate import C_ALPHA_TABLE, c_alpha_fit
 
 def plate_biases(ctx: Context) -> tuple[float, Biases]:
     """(angle [deg], biases): the domain and sound-speed biases of C_alpha measured on each plate of
-    ``plan.BIAS_ANGLES``, those of the plate whose biases are the larger (root sum of squares); the first
-    unmeasured plate's if any plate's are unmeasured (a run missing, or no value fitted)."""
+    ``plan.BIAS_ANGLES``, those of the plate whose biases are the larger (root sum of squares; the domain bias
+    alone, with its standard error, where the budget's sound-speed term is the seeded one of
+    :func:`rule_c0_bias` or the mode runs no sound-speed pair); the first unmeasured plate's if any plate's
+    are unmeasured (a run missing, or no value fitted)."""
     bs = [(a, measured_biases(ctx, lambda big, a=a: plate_spec(a, ctx.mode, big=big))) for a in plan.BIAS_ANGLES]
     unmeasured = [ab for ab in bs if not ab[1].measured]
     if unmeasured:
         return unmeasured[0]
+    if seeded_bias(ctx.mode.dx) is not None or not ctx.mode.c0_pair:
+        return max(bs, key=lambda ab: math.hypot(ab[1].domain, ab[1].domain_se))
     return max(bs, key=lambda ab: math.hypot(ab[1].domain, ab[1].c0))
 
 
-def _bias_lines(ctx: Context, b: Biases, what: str, applied: str) -> list[str]:
-    """What the report says about the measured biases ``b`` of ``what`` (or why they are unmeasured)."""
+def rule_c0_bias(ctx: Context, b: Biases) -> tuple[float, float, SeededBias | None]:
+    """The sound-speed term of the verdicts' budget, (relative bias, its standard error, its measurement): the
+    rule's bias measured with the noise averaged out (:func:`ditchsim.reproduce.c0_bias.seeded_bias`, the
+    measurement nearest the mode's spacing); the pair of runs' change ``b.c0`` only where none is bundled."""
+    rule = seeded_bias(ctx.mode.dx)
+    if rule is None:
+        return b.c0, b.c0_se, None
+    return rule.bias, rule.stderr, rule
+
+
+def _rule_line(rule: SeededBias | None, pair: bool = True) -> str:
+    if rule is None:
+        return (" No measurement of the rule's bias with the noise averaged out is bundled "
+                "(ditchsim/reproduce/c0_bias.json): the budget counts "
+                + ("this pair's sound-speed change." if pair else "no sound-speed term, and no verdict is made."))
+    return (f" The budget's sound-speed term is {'not this pair' + chr(39) + 's change but ' if pair else ''}the "
+            f"rule's bias against the incompressible limit, measured on the seeds of validation/c0_seeds.py: "
+            f"{rule.describe()}.")
+
+
+def _bias_lines(ctx: Context, b: Biases, what: str, applied: str, rule: SeededBias | None = None) -> list[str]:
+    """What the report says about the measured biases ``b`` of ``what`` (or why they are unmeasured), and the
+    sound-speed term the budget counts (``rule``: :func:`rule_c0_bias`)."""
     if b.measured:
         noise = [name for name, d, se in (("domain", b.domain, b.domain_se), ("sound-speed", b.c0, b.c0_se))
                  if b.resolved(d, se) == "no"]
         hidden = (f" The {' and the '.join(noise)} change{'s lie' if len(noise) > 1 else ' lies'} within "
-                  f"{VERDICT_K:g} standard errors of zero: the runs' noise hides {'them' if len(noise) > 1 else 'it'}, "
-                  f"and the budget counts each bias as sqrt(change^2 + standard error^2).") if noise else ""
+                  f"{VERDICT_K:g} standard errors of zero: the runs' noise hides {'them' if len(noise) > 1 else 'it'}."
+                  ) if noise else ""
+        pair = (f"; in the sound-speed check (run `{b.runs[2].dirname}`: {b.c0_change}) {b.double_c0:.3f} "
+                f"(sound-speed change {_upct(abs(b.c0))} +- {_upct(b.c0_se)})" if b.pair else
+                "; this mode runs no sound-speed pair")
         return [f"Biases, measured on {what}: in the larger domain ({', '.join(ctx.mode.big_domain)}, run "
                 f"`{b.runs[1].dirname}`) the value is {b.larger_domain:.3f} against {b.here:.3f} (domain bias "
-                f"{_upct(abs(b.domain))} +- {_upct(b.domain_se)}); in the sound-speed check (run "
-                f"`{b.runs[2].dirname}`: {b.c0_change}) {b.double_c0:.3f} (sound-speed bias {_upct(abs(b.c0))} "
-                f"+- {_upct(b.c0_se)}). {applied}{hidden}", ""]
+                f"{_upct(abs(b.domain))} +- {_upct(b.domain_se)}){pair}. {applied}{hidden} The budget counts each "
+                f"bias as sqrt(bias^2 + standard error^2).{_rule_line(rule, b.pair)}", ""]
     need = sorted({st for spec in b.missing for st in _runs_of(ctx.mode, spec)})
     how = f" (they are runs of `--only {','.join(need)}`)" if need else ""
     return [f"**The domain and sound-speed biases are not measured**: the runs "
@@ -73,6 +101,7 @@ def analyse(ctx: Context, sec: Section) -> None:
         return
     res_unc = _resolution_uncertainty(ctx)
     a_bias, bias = plate_biases(ctx)
+    c0_rel, c0_se, rule = rule_c0_bias(ctx, bias)
     alpha = np.array([float(r.run.case.body.alpha_deg) for r in results])
     c = np.array([r.c_alpha for r in results])
     se = np.array([r.c_unc for r in results])
@@ -87,8 +116,8 @@ def analyse(ctx: Context, sec: Section) -> None:
         eq10 = float(c_alpha_fit(a))
         ref = paper if _finite(paper) else eq10
         diff = ci - ref
-        bud = Budget(float(ci), float(sei), float(resi), PAPER_C_ROUNDING, bias.domain, bias.c0, bias.domain_se,
-                     bias.c0_se)
+        bud = Budget(float(ci), float(sei), float(resi), PAPER_C_ROUNDING, bias.domain, c0_rel, bias.domain_se,
+                     c0_se)
         v = verdict(diff, bud) if _finite(ci) else r.reason
         key = f"c_alpha_{a:g}"
         sec.verdicts[key] = v
@@ -107,7 +136,8 @@ def analyse(ctx: Context, sec: Section) -> None:
                             f"{key}_resolution": float(resi), f"{key}_budget": bud.combined,
                             f"{key}_diff": float(diff)})
     sec.metrics.update(log_a=a_fit, log_b=b_fit, domain_bias=bias.domain, c0_bias=bias.c0,
-                       domain_bias_stderr=bias.domain_se, c0_bias_stderr=bias.c0_se)
+                       domain_bias_stderr=bias.domain_se, c0_bias_stderr=bias.c0_se, rule_c0_bias=c0_rel,
+                       rule_c0_bias_stderr=c0_se, rule_c0_dx=rule.dx if rule is not None else math.nan)
     if _finite(bias.larger_domain):
         sec.metrics[f"c_alpha_{a_bias:g}_larger_domain"] = bias.larger_domain
     p = ctx.csv("calpha")
@@ -131,13 +161,13 @@ def analyse(ctx: Context, sec: Section) -> None:
     angles = " and ".join(f"{a:g}" for a in plan.BIAS_ANGLES)
     sec.add(*_bias_lines(ctx, bias, f"the {a_bias:g} deg plate",
                          f"Measured at {angles} deg, the larger of them are applied to every "
-                         f"angle's budget."))
+                         f"angle's budget.", rule))
     no_ladder = [f"{a:g}" for a, ri in zip(alpha, res, strict=True) if not _finite(ri)]
     sec.add(f"The verdict compares ours with the paper's Table 1 value (Eq. 10 where Table 1 has no such "
             f"angle): 'agrees' when the difference is at most {VERDICT_K:g} x the combined uncertainty, the root "
             f"sum of squares of the standard error, the change to the other spacing of the resolution ladder, "
             f"the paper's rounding (its values are multiples of 0.5/20: +-{PAPER_C_ROUNDING}) and the domain and "
-            f"sound-speed biases above, each as sqrt(change^2 + its standard error^2) times |C_alpha|."
+            f"sound-speed biases above, each as sqrt(bias^2 + its standard error^2) times |C_alpha|."
             + (f" The ladder has no runs at {', '.join(no_ladder)} deg: their budgets lack the resolution term."
                if no_ladder else ""), "")
     sec.add(*_table(["alpha [deg]", "standard error", "resolution", "paper's rounding", "domain bias",

@@ -21,7 +21,7 @@ from ditchsim.reproduce.plan import (
     wedge_spec,
 )
 from ditchsim.reproduce.studies.budget import Biases, measured_biases, paired_change_se, ratio_change
-from ditchsim.reproduce.studies.calpha import plate_biases
+from ditchsim.reproduce.studies.calpha import plate_biases, rule_c0_bias
 from ditchsim.reproduce.studies.common import (
     VERDICT_K,
     Context,
@@ -132,13 +132,20 @@ def analyse(ctx: Context, sec: Section) -> None:
             "cancels, noise they do not adds up); 'resolved': "
             f"the change exceeds {VERDICT_K:g} standard errors.", "")
     sec.add(*_table(["quantity", "domain of the studies", "larger domain", "change", "resolved"], conf_rows))
-    sec.add(f"**Sound speed.** The same bodies in the same domain at dx = {m.dx:g} m in the sound-speed check "
-            f"({a_b:g} deg plate: {bias.c0_change}; the c0 as the runs' summary.json report it):", "")
-    sec.add(*_table(["quantity", "c0 of the study [m/s]", "c0 of the check [m/s]", "value, study",
-                     "value, check", "change", "resolved"], mach_rows))
+    if m.c0_pair:
+        sec.add(f"**Sound speed.** The same bodies in the same domain at dx = {m.dx:g} m in the sound-speed check "
+                f"({a_b:g} deg plate: {bias.c0_change}; the c0 as the runs' summary.json report it):", "")
+        sec.add(*_table(["quantity", "c0 of the study [m/s]", "c0 of the check [m/s]", "value, study",
+                         "value, check", "change", "resolved"], mach_rows))
+    else:
+        sec.add(f"**Sound speed.** The {m.name} mode runs no sound-speed pair (2 x c0) of its own.", "")
     if bias.measured:
         angles = " and ".join(f"{a:g}" for a in plan.BIAS_ANGLES)
+        c0_rel, c0_se, rule = rule_c0_bias(ctx, bias)
+        c0_text = (f"the rule's sound-speed bias measured with the noise averaged out ({rule.describe()}) in place "
+                   f"of this pair's change" if rule is not None else
+                   f"the sound-speed change ({_upct(abs(c0_rel))} +- {_upct(c0_se)})")
         sec.add(f"The larger biases of the plates at {angles} deg are those "
-                f"of the {a_b:g} deg plate: the domain bias ({_upct(abs(bias.domain))} +- "
-                f"{_upct(bias.domain_se)}) and the sound-speed bias ({_upct(abs(bias.c0))} +- {_upct(bias.c0_se)}), "
-                f"each as sqrt(change^2 + standard error^2), in the budget of the C_alpha verdicts.", "")
+                f"of the {a_b:g} deg plate. The budget of the C_alpha verdicts counts its domain bias "
+                f"({_upct(abs(bias.domain))} +- {_upct(bias.domain_se)}) and {c0_text}, each as sqrt(bias^2 + "
+                f"standard error^2).", "")
