@@ -208,8 +208,9 @@ def _run(args) -> int:
     entry = report(results, steps, args.dx)
     print(f"\ntotal wall time {time.perf_counter() - t0:.0f} s")
     if args.record:
-        if set(entry["combined"]) != set(c0_bias.MODELS):
-            print("--record: not every body has two or more seeds at every factor; nothing recorded", file=sys.stderr)
+        complete = all(len(results.get((case, f), [])) == n for case, n in SEEDS.items() for f in FACTORS)
+        if not complete or set(entry["combined"]) != set(c0_bias.MODELS):
+            print("--record: not every body has all its seeds at every factor; nothing recorded", file=sys.stderr)
             return 1
         entry.update(date=datetime.date.today().isoformat(), command=args.command,
                      code=code_label(code_identity()))

@@ -238,9 +238,10 @@ def test_every_plate_has_three_rows_of_particles_across_and_one_thickness_down_t
 
 def test_the_coupled_runs_keep_their_own_spacing_unless_dx_is_given():
     """The quick mode's coarser water does not reach the coupled runs (the gate is 5 mm thick, at a fifth of
-    the spacing); ``reproduce --dx`` does."""
+    the spacing); a finer ``reproduce --dx`` does."""
     from ditchsim.reproduce.plan import FSI_DX, fsi_specs
 
     for name, m in MODES.items():
         assert [s.dx for s in fsi_specs(m)] == [FSI_DX[name], round(FSI_DX[name] / 5.0, 6), FSI_DX[name]]
     assert [s.dx for s in fsi_specs(resolve_mode("quick", 0.008))] == [0.008, 0.0016, 0.008]
+    assert [s.dx for s in fsi_specs(resolve_mode("quick", 0.02))] == [0.01, 0.002, 0.01]  # never coarser

@@ -368,6 +368,8 @@ def test_the_seeded_c0_bias_is_the_nearest_spacings_under_the_more_conservative_
     b = c0_bias.seeded_bias(0.015, f)  # nearer 0.016 than 0.01
     assert (b.dx, b.bias, b.model) == (0.016, -0.03, "M2")
     assert c0_bias.seeded_bias(0.005, f).dx == 0.01
+    assert c0_bias.seeded_bias(0.02, f) is None  # measured only on finer lattices, whose bias is the smaller
+    assert c0_bias.seeded_bias(0.0175, f).dx == 0.016  # within DX_TOLERANCE above it
     text = c0_bias.seeded_bias(0.016, f).describe()
     assert "-3.0 +- 1.0 % (C_inf + b M^2; C_inf + a M: -1.0 +- 1.0 %)" in text and "dx = 0.016 m" in text
     assert "8 seeds of plate30, 6 seeds of wedge30" in text
@@ -418,6 +420,23 @@ def test_calpha_counts_the_seeded_sound_speed_bias_and_the_plates_larger_domain_
     text = "\n".join(sec.lines)
     assert "measured on the 30 deg plate" in text and "validation/c0_seeds.py" in text
     assert "-3.0 +- 2.0 % (C_inf + a M" in text
+
+
+def test_calpha_with_the_seeded_bias_needs_no_pair_run(tmp_path, monkeypatch):
+    """A mode that runs the sound-speed pair but counts the seeded bias gives its verdicts without a pair run
+    that is missing (the pair is printed, not counted), and picks the plate by its domain bias."""
+    from ditchsim.reproduce import c0_bias
+
+    f = tmp_path / "c0_bias.json"
+    c0_bias.merge(_seeded_entry(QUICK.dx, (-0.03, 0.02), (-0.02, 0.01)), f)
+    monkeypatch.setattr(c0_bias, "FILE", f)
+    check = c0_check_spec(plate_spec(15.0, QUICK))
+    runs = [o for o in _calpha_runs(tmp_path) if o.spec != check]
+    sec = _section("calpha")
+    STUDY_FUNCTIONS["calpha"](_ctx(tmp_path, runs), sec)
+    assert set(sec.verdicts.values()) == {"agrees"}, sec.verdicts
+    assert sec.metrics["domain_bias"] == pytest.approx(-0.05, abs=1e-9)  # the 30 deg plate's, the larger
+    assert "not measured" not in "\n".join(sec.lines)
 
 
 @pytest.mark.parametrize("seeded", [True, False])

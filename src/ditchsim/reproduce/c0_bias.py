@@ -9,7 +9,9 @@ the seeds' means two ways, C_inf + a M and C_inf + b M^2 (M = 1 / factor). The r
 distance from that limit, (C(M_rule) - C_inf) / C_inf, both bodies together.
 
 ``c0_bias.json`` (beside this module) keeps one such measurement per particle spacing, written by
-``validation/c0_seeds.py --json``; :func:`seeded_bias` gives the one nearest a spacing, under the model that
+``validation/c0_seeds.py --record``; :func:`seeded_bias` gives the one nearest a spacing among those measured
+at that spacing or a coarser one (within :data:`DX_TOLERANCE`: the bias grows on a coarser lattice, -2.8 %
+at dx = 0.01 m against -10.5 % at 0.015 m, so a finer measurement would understate it), under the model that
 gives the larger bias (root mean square of value and standard error): the conservative of the two fits.
 """
 
@@ -22,11 +24,13 @@ from pathlib import Path
 
 from ditchsim.io.atomic import atomic_write_text
 
-__all__ = ["FILE", "MODELS", "SeededBias", "load", "merge", "seeded_bias"]
+__all__ = ["DX_TOLERANCE", "FILE", "MODELS", "SeededBias", "load", "merge", "seeded_bias"]
 
 FILE = Path(__file__).with_name("c0_bias.json")
 #: the fits of the limit, by their key in the file
 MODELS = {"M": "C_inf + a M", "M2": "C_inf + b M^2"}
+#: a measurement applies to spacings up to this factor above its own
+DX_TOLERANCE = 1.1
 
 
 @dataclass(frozen=True)
@@ -68,8 +72,9 @@ def _usable(entry: dict) -> bool:
 
 
 def seeded_bias(dx: float, path: Path | None = None) -> SeededBias | None:
-    """The measurement nearest ``dx`` (in log spacing), or None when there is none."""
-    entries = [e for e in load(path) if _usable(e)]
+    """The measurement nearest ``dx`` (in log spacing) of those made at ``dx`` / DX_TOLERANCE or coarser, or
+    None when there is none."""
+    entries = [e for e in load(path) if _usable(e) and float(e["dx"]) * DX_TOLERANCE >= dx]
     if not entries:
         return None
     e = min(entries, key=lambda e: abs(math.log(float(e["dx"]) / dx)))

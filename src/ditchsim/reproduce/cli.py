@@ -21,7 +21,7 @@ def register(app: typer.Typer) -> None:
         quick: Annotated[bool, typer.Option("--quick", help="Coarse resolution (dx 0.015 m, the plates "
                                                             "thickened to 0.045 m; c3d's 3D runs 0.02 m, fsi's "
                                                             "0.01 m) in open water. The default. On 2 cores the "
-                                                            "22 runs of the 2D studies take about 16 min "
+                                                            "22 runs of the 2D studies take about 15 min "
                                                             "(docs/reproduction), the c3d study's 16 min.")] = False,
         full: Annotated[bool, typer.Option("--full", help="Converged resolution (dx 0.005 m) and the "
                                                           "resolution ladder 0.01 / 0.005 / 0.0025 m: hours.")] = False,
@@ -33,9 +33,10 @@ def register(app: typer.Typer) -> None:
                            "inclined, equivalence, guided, resolution, fsi, c3d.", show_default=False)] = None,
         dx: Annotated[float | None, typer.Option(
             "--dx", help="Particle spacing of every run instead of the mode's [m] (at most 0.02; above 0.01 the "
-                         "plates are thickened to three spacings, so that three rows of particles fill the kernel "
-                         "support across), the 3D runs of c3d and the coupled runs of fsi included (their own "
-                         "defaults: 0.02 and 0.01 m in quick mode, 0.01 and 0.005 m in full); the resolution "
+                         "2D studies' plates are thickened to three spacings, so that three rows of particles fill "
+                         "the kernel support across), the 3D runs of c3d included and the coupled runs of fsi where "
+                         "finer (their own defaults: 0.02 and 0.01 m in quick mode, 0.01 and 0.005 m in full); the "
+                         "resolution "
                          "ladder becomes dx, dx / 2.",
             show_default=False)] = None,
         retry_failed: Annotated[bool, typer.Option("--retry-failed",

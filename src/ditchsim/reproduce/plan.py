@@ -44,8 +44,8 @@ LARGER_WATER = ("water.depth=3.0", "tank.clearance=3.0")
 #: deg plates out of their windows) and its check
 FULL_WATER = ("water.depth=2.5", "tank.clearance=2.5")
 FULL_LARGER_WATER = ("water.depth=4.0", "tank.clearance=4.0")
-#: plate angles [deg] whose domain and sound-speed biases are measured; the C_alpha verdicts count the
-#: larger of them at every angle
+#: plate angles [deg] whose domain biases (and sound-speed pair, where the mode runs it) are measured; the
+#: C_alpha verdicts count the larger of them at every angle
 BIAS_ANGLES = (15.0, 30.0)
 
 MODES = {
@@ -237,8 +237,8 @@ def bias_specs(mode: Mode, wedge: bool = True) -> list[RunSpec]:
 
 
 #: m, the coupled runs' spacing in each mode (``reproduce --dx`` replaces it): the flaperon section's structure
-#: takes it as its element length, and the elastic gate (5 mm thick) a fifth of it, so the quick mode's coarser
-#: water does not reach them
+#: takes it as its element length, and the elastic gate (5 mm thick) a fifth of it, so neither the quick mode's
+#: coarser water nor a coarser ``--dx`` reaches them
 FSI_DX = {"quick": 0.01, "full": 0.005}
 
 
@@ -246,7 +246,8 @@ def fsi_specs(mode: Mode) -> list[RunSpec]:
     """The coupled runs: the flaperon section in the guided ditching at :data:`FSI_DX`, and the two validation
     cases of the coupling (the elastic gate at a fifth of it, 5 particles across it in full mode; the elastic
     wedge at it)."""
-    dx = mode.dx if mode.dx_given else FSI_DX.get(mode.name, mode.dx)
+    own = FSI_DX.get(mode.name, mode.dx)
+    dx = min(mode.dx, own) if mode.dx_given else own  # --dx refines them, never coarsens
     return [RunSpec("flaperon_fsi", "flaperon_guided_fsi", (), dx),
             RunSpec("elastic_gate", "elastic_gate", (), round(dx / 5.0, 6)),
             RunSpec("elastic_wedge", "elastic_wedge", (), dx)]

@@ -128,7 +128,8 @@ class Budget:
     * ``resolution``: the change to the other spacing of the resolution ladder (NaN: not in the ladder;
       then left out, and the table says so);
     * ``rounding``: the paper's rounding of its coefficient;
-    * ``domain``, ``c0``: the measured relative biases (:class:`Biases`) times |value|, each as its root
+    * ``domain``, ``c0``: the measured relative biases (the domain's from :class:`Biases`, the c0 rule's
+      from :func:`ditchsim.reproduce.studies.calpha.rule_c0_bias`) times |value|, each as its root
       mean square given its measurement d +- s, sqrt(d^2 + s^2) (``domain_se_rel``, ``c0_se_rel``: s; 0
       when not given): a change measured between two noisy runs is known only to its standard error, and
       one the noise hides (|d| < 2 s) still counts by s (NaN: not measured; then no verdict).

@@ -40,12 +40,25 @@ def plate_biases(ctx: Context) -> tuple[float, Biases]:
     :func:`rule_c0_bias` or the mode runs no sound-speed pair); the first unmeasured plate's if any plate's
     are unmeasured (a run missing, or no value fitted)."""
     bs = [(a, measured_biases(ctx, lambda big, a=a: plate_spec(a, ctx.mode, big=big))) for a in plan.BIAS_ANGLES]
-    unmeasured = [ab for ab in bs if not ab[1].measured]
+    pair = needs_pair(ctx)
+    unmeasured = [ab for ab in bs if not counted(ab[1], pair)]
     if unmeasured:
         return unmeasured[0]
-    if seeded_bias(ctx.mode.dx) is not None or not ctx.mode.c0_pair:
+    if not pair:
         return max(bs, key=lambda ab: math.hypot(ab[1].domain, ab[1].domain_se))
     return max(bs, key=lambda ab: math.hypot(ab[1].domain, ab[1].c0))
+
+
+def needs_pair(ctx: Context) -> bool:
+    """Whether the verdicts' budget counts the sound-speed pair's change: only where the mode runs the pair
+    and no seeded measurement of the rule's bias applies (:func:`rule_c0_bias`)."""
+    return ctx.mode.c0_pair and seeded_bias(ctx.mode.dx) is None
+
+
+def counted(b: Biases, pair: bool) -> bool:
+    """Whether every bias term the budget takes from ``b`` is measured, with its standard error: the domain
+    bias, and the pair's change where the budget counts it (``pair``)."""
+    return _finite(b.domain, b.domain_se) and (not pair or _finite(b.c0, b.c0_se))
 
 
 def rule_c0_bias(ctx: Context, b: Biases) -> tuple[float, float, SeededBias | None]:
@@ -71,7 +84,7 @@ def _rule_line(rule: SeededBias | None, pair: bool = True) -> str:
 def _bias_lines(ctx: Context, b: Biases, what: str, applied: str, rule: SeededBias | None = None) -> list[str]:
     """What the report says about the measured biases ``b`` of ``what`` (or why they are unmeasured), and the
     sound-speed term the budget counts (``rule``: :func:`rule_c0_bias`)."""
-    if b.measured:
+    if counted(b, needs_pair(ctx)):
         noise = [name for name, d, se in (("domain", b.domain, b.domain_se), ("sound-speed", b.c0, b.c0_se))
                  if b.resolved(d, se) == "no"]
         hidden = (f" The {' and the '.join(noise)} change{'s lie' if len(noise) > 1 else ' lies'} within "
@@ -86,7 +99,8 @@ def _bias_lines(ctx: Context, b: Biases, what: str, applied: str, rule: SeededBi
                 f"bias as sqrt(bias^2 + standard error^2).{_rule_line(rule, b.pair)}", ""]
     need = sorted({st for spec in b.missing for st in _runs_of(ctx.mode, spec)})
     how = f" (they are runs of `--only {','.join(need)}`)" if need else ""
-    return [f"**The domain and sound-speed biases are not measured**: the runs "
+    what = "domain and sound-speed biases are" if needs_pair(ctx) else "domain bias is"
+    return [f"**The {what} not measured**: the runs "
             f"{', '.join(f'`{s.dirname}`' for s in b.missing)} are not complete{how}, so no verdict below can "
             f"be 'agrees' or 'disagrees'.", ""]
 
@@ -146,7 +160,7 @@ def analyse(ctx: Context, sec: Section) -> None:
                   "combined uncertainty [-]", "C_alpha paper Table 1 [-]", "C_alpha Eq. 10 [-]",
                   "window start [m]", "window end [m]"], csv_rows)
     sec.csvs.append(p)
-    measured = "combined uncertainty" if bias.measured else "standard error and resolution change"
+    measured = "combined uncertainty" if counted(bias, needs_pair(ctx)) else "standard error and resolution change"
     fig = calpha_figure(ctx.figure("table1_calpha"), alpha, c, np.array(bars), C_ALPHA_TABLE, EQ10, (a_fit, b_fit),
                         f"ours: SPH, dx = {ctx.mode.dx:g} m (error bars: {measured})")
     sec.figures.append(fig)

@@ -1,5 +1,5 @@
-"""Study 7: the quantities the report quotes under refinement, and the confinement and sound-speed checks
-that the verdicts' budgets count."""
+"""Study 7: the quantities the report quotes under refinement, the confinement check whose bias the verdicts'
+budgets count, and (where the mode runs it) the sound-speed pair."""
 
 from __future__ import annotations
 
@@ -142,9 +142,11 @@ def analyse(ctx: Context, sec: Section) -> None:
     if bias.measured:
         angles = " and ".join(f"{a:g}" for a in plan.BIAS_ANGLES)
         c0_rel, c0_se, rule = rule_c0_bias(ctx, bias)
-        c0_text = (f"the rule's sound-speed bias measured with the noise averaged out ({rule.describe()}) in place "
-                   f"of this pair's change" if rule is not None else
-                   f"the sound-speed change ({_upct(abs(c0_rel))} +- {_upct(c0_se)})")
+        instead = " in place of this pair's change" if m.c0_pair else ""
+        c0_text = (f"the rule's sound-speed bias measured with the noise averaged out ({rule.describe()}){instead}"
+                   if rule is not None else
+                   f"the sound-speed change ({_upct(abs(c0_rel))} +- {_upct(c0_se)})" if m.c0_pair else
+                   "no sound-speed term (none is measured at this spacing), so no verdict is made")
         sec.add(f"The larger biases of the plates at {angles} deg are those "
                 f"of the {a_b:g} deg plate. The budget of the C_alpha verdicts counts its domain bias "
                 f"({_upct(abs(bias.domain))} +- {_upct(bias.domain_se)}) and {c0_text}, each as sqrt(bias^2 + "
