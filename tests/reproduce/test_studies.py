@@ -393,6 +393,19 @@ def test_the_bundled_seeded_c0_biases_combine_their_bodies_by_inverse_variance()
             assert e["combined"][model] == pytest.approx([np.sum(w * b[:, 0]) / w.sum(), 1.0 / math.sqrt(w.sum())])
 
 
+def test_the_bundled_seeded_c0_bias_covers_every_modes_spacing():
+    """A mode whose spacing changes needs the seeds run again at it (validation/c0_seeds.py --dx ... --record):
+    else its verdicts would count a bias measured on a finer lattice, or none. The quick mode's is measured at
+    its own spacing."""
+    from ditchsim.reproduce import c0_bias
+
+    bundled = Path(c0_bias.__file__).with_name("c0_bias.json")
+    for m in MODES.values():
+        b = c0_bias.seeded_bias(m.dx, bundled)
+        assert b is not None and b.dx * c0_bias.DX_TOLERANCE >= m.dx, m.name
+    assert c0_bias.seeded_bias(MODES["quick"].dx, bundled).dx == MODES["quick"].dx
+
+
 def test_calpha_counts_the_seeded_sound_speed_bias_and_the_plates_larger_domain_bias(tmp_path, monkeypatch):
     """With a seeded measurement the budget's sound-speed term is the rule's bias, not the pair's change;
     the domain term is the plate whose domain bias is the larger, whatever its pair's change."""
