@@ -56,7 +56,7 @@ import force_noise as fn  # noqa: E402  (the seeds' runs: one Spec, one simulate
 from ditchsim.post.fits import power_limit  # noqa: E402
 from ditchsim.provenance import code_identity, code_label  # noqa: E402
 from ditchsim.reproduce import c0_bias  # noqa: E402
-from ditchsim.reproduce.plan import OPEN_WATER, PLATE_THICKNESS  # noqa: E402
+from ditchsim.reproduce.plan import OPEN_WATER, plate_overrides_at  # noqa: E402
 
 FACTORS = (10.0, 20.0, 40.0)
 SEEDS = {"plate30": 8, "wedge30": 6}
@@ -64,9 +64,8 @@ DX = 0.01
 
 
 def _thickness(case: str, dx: float) -> tuple[str, ...]:
-    """A plate's thickness override at ``dx``: three spacings where that exceeds the bundled 0.03 m."""
-    t = max(PLATE_THICKNESS, round(3.0 * dx, 9))
-    return (f"body.thickness={t:g}",) if case.startswith("plate") and t > PLATE_THICKNESS else ()
+    """A plate's thickness override at ``dx`` as the reproduction sets it (none for the wedge)."""
+    return plate_overrides_at(dx) if case.startswith("plate") else ()
 
 
 def specs(bodies: dict[str, int] = SEEDS, factors: tuple[float, ...] = FACTORS, dx: float = DX) -> list[fn.Spec]:

@@ -48,6 +48,7 @@ class SeededBias:
 
     @property
     def rms(self) -> float:
+        """sqrt(bias^2 + standard error^2): what the budget counts, and what picks the model."""
         return math.hypot(self.bias, self.stderr)
 
     def describe(self) -> str:

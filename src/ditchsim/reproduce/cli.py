@@ -36,8 +36,7 @@ def register(app: typer.Typer) -> None:
                          "2D studies' plates are thickened to three spacings, so that three rows of particles fill "
                          "the kernel support across), the 3D runs of c3d included and the coupled runs of fsi where "
                          "finer (their own defaults: 0.02 and 0.01 m in quick mode, 0.01 and 0.005 m in full); the "
-                         "resolution "
-                         "ladder becomes dx, dx / 2.",
+                         "resolution ladder becomes dx, dx / 2.",
             show_default=False)] = None,
         retry_failed: Annotated[bool, typer.Option("--retry-failed",
                                                    help="Run again the runs that failed before.")] = False,

@@ -114,12 +114,22 @@ PLATE_THICKNESS = 0.03
 
 def plate_thickness(mode: Mode) -> float:
     """The plates' thickness [m] in ``mode``'s runs: :data:`PLATE_THICKNESS`, or three of the coarsest spacings."""
-    return max(PLATE_THICKNESS, round(3.0 * max(mode.ladder), 9))
+    return plate_thickness_at(max(mode.ladder))
+
+
+def plate_thickness_at(dx: float) -> float:
+    """A plate's thickness [m] for runs no finer than ``dx`` [m]: three rows of particles across."""
+    return max(PLATE_THICKNESS, round(3.0 * dx, 9))
+
+
+def plate_overrides_at(dx: float) -> tuple[str, ...]:
+    """The ``body.thickness`` override of :func:`plate_thickness_at` (none where the bundled plate will do)."""
+    t = plate_thickness_at(dx)
+    return () if t == PLATE_THICKNESS else (f"body.thickness={t:g}",)
 
 
 def _plate_overrides(mode: Mode) -> tuple[str, ...]:
-    t = plate_thickness(mode)
-    return () if t == PLATE_THICKNESS else (f"body.thickness={t:g}",)
+    return plate_overrides_at(max(mode.ladder))
 
 
 def _domain(mode: Mode, big: bool) -> dict:

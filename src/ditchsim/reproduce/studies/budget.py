@@ -38,7 +38,6 @@ class Biases:
     factor_check: float = math.nan
     domain_se: float = math.nan
     c0_se: float = math.nan
-    pair: bool = True  # the mode runs the sound-speed pair (runs[2]); without it c0 stays NaN, and unneeded
 
     @staticmethod
     def resolved(change: float, se: float) -> str:
@@ -52,11 +51,6 @@ class Biases:
         """What the sound-speed check changes, as its cases and summaries say."""
         return (f"numerics.c0_factor {_f(self.factor_here, 'g')} -> {_f(self.factor_check, 'g')}, c0 "
                 f"{_f(self.c0_here, '.0f')} -> {_f(self.c0_check, '.0f')} m/s")
-
-    @property
-    def measured(self) -> bool:
-        """Every bias the mode checks is measured: the domain bias, and the sound-speed pair's where it runs one."""
-        return _finite(self.domain, self.c0) if self.pair else _finite(self.domain)
 
 
 def ratio_change(a: float, b: float) -> float:
@@ -101,15 +95,15 @@ def measured_biases(ctx: Context, make: Callable[[bool], RunSpec]) -> Biases:
     """The domain and sound-speed biases of the quantity of :func:`quantity` for the body of
     ``make(big)`` (the study's run for ``big=False``, the larger domain's for ``big=True``); the sound-speed
     pair's only where the mode runs it (``Mode.c0_pair``: else NaN, and its run not missing)."""
-    pair = ctx.mode.c0_pair
     specs = (make(False), make(True), c0_check_spec(make(False)))
-    runs = [ctx.optional(s) for s in specs[:3 if pair else 2]] + ([] if pair else [None])
+    checked = specs if ctx.mode.c0_pair else specs[:2]
+    found = [ctx.optional(s) for s in checked]
+    runs = found + [None] * (len(specs) - len(checked))
     q = [quantity(r)[0] for r in runs]
     return Biases(ratio_change(q[0], q[1]), ratio_change(q[0], q[2]), q[0], q[1], q[2], specs,
-                  tuple(s for s, r in zip(specs[:3 if pair else 2], runs, strict=False) if r is None), _c0(runs[0]),
-                  _c0(runs[2]),
+                  tuple(s for s, r in zip(checked, found, strict=True) if r is None), _c0(runs[0]), _c0(runs[2]),
                   *(float(r.case.numerics.c0_factor) if r is not None else math.nan for r in (runs[0], runs[2])),
-                  paired_change_se(runs[0], runs[1]), paired_change_se(runs[0], runs[2]), pair)
+                  paired_change_se(runs[0], runs[1]), paired_change_se(runs[0], runs[2]))
 
 
 def _c0(run: RunData | None) -> float:

@@ -63,8 +63,8 @@ def counted(b: Biases, pair: bool) -> bool:
 
 def rule_c0_bias(ctx: Context, b: Biases) -> tuple[float, float, SeededBias | None]:
     """The sound-speed term of the verdicts' budget, (relative bias, its standard error, its measurement): the
-    rule's bias measured with the noise averaged out (:func:`ditchsim.reproduce.c0_bias.seeded_bias`, the
-    measurement nearest the mode's spacing); the pair of runs' change ``b.c0`` only where none is bundled."""
+    rule's bias measured with the noise averaged out (:func:`ditchsim.reproduce.c0_bias.seeded_bias` at the
+    mode's spacing); the pair of runs' change ``b.c0`` only where none applies."""
     rule = seeded_bias(ctx.mode.dx)
     if rule is None:
         return b.c0, b.c0_se, None
@@ -81,25 +81,26 @@ def _rule_line(rule: SeededBias | None, pair: bool = True) -> str:
             f"{rule.describe()}.")
 
 
-def _bias_lines(ctx: Context, b: Biases, what: str, applied: str, rule: SeededBias | None = None) -> list[str]:
+def _bias_lines(ctx: Context, b: Biases, what: str, applied: str, rule: SeededBias | None, pair: bool) -> list[str]:
     """What the report says about the measured biases ``b`` of ``what`` (or why they are unmeasured), and the
-    sound-speed term the budget counts (``rule``: :func:`rule_c0_bias`)."""
-    if counted(b, needs_pair(ctx)):
+    sound-speed term the budget counts (``rule``: :func:`rule_c0_bias`; ``pair``: :func:`needs_pair`)."""
+    ran = ctx.mode.c0_pair
+    if counted(b, pair):
         noise = [name for name, d, se in (("domain", b.domain, b.domain_se), ("sound-speed", b.c0, b.c0_se))
                  if b.resolved(d, se) == "no"]
         hidden = (f" The {' and the '.join(noise)} change{'s lie' if len(noise) > 1 else ' lies'} within "
                   f"{VERDICT_K:g} standard errors of zero: the runs' noise hides {'them' if len(noise) > 1 else 'it'}."
                   ) if noise else ""
         pair = (f"; in the sound-speed check (run `{b.runs[2].dirname}`: {b.c0_change}) {b.double_c0:.3f} "
-                f"(sound-speed change {_upct(abs(b.c0))} +- {_upct(b.c0_se)})" if b.pair else
+                f"(sound-speed change {_upct(abs(b.c0))} +- {_upct(b.c0_se)})" if ran else
                 "; this mode runs no sound-speed pair")
         return [f"Biases, measured on {what}: in the larger domain ({', '.join(ctx.mode.big_domain)}, run "
                 f"`{b.runs[1].dirname}`) the value is {b.larger_domain:.3f} against {b.here:.3f} (domain bias "
                 f"{_upct(abs(b.domain))} +- {_upct(b.domain_se)}){pair}. {applied}{hidden} The budget counts each "
-                f"bias as sqrt(bias^2 + standard error^2).{_rule_line(rule, b.pair)}", ""]
+                f"bias as sqrt(bias^2 + standard error^2).{_rule_line(rule, ran)}", ""]
     need = sorted({st for spec in b.missing for st in _runs_of(ctx.mode, spec)})
     how = f" (they are runs of `--only {','.join(need)}`)" if need else ""
-    what = "domain and sound-speed biases are" if needs_pair(ctx) else "domain bias is"
+    what = "domain and sound-speed biases are" if pair else "domain bias is"
     return [f"**The {what} not measured**: the runs "
             f"{', '.join(f'`{s.dirname}`' for s in b.missing)} are not complete{how}, so no verdict below can "
             f"be 'agrees' or 'disagrees'.", ""]
@@ -116,6 +117,7 @@ def analyse(ctx: Context, sec: Section) -> None:
     res_unc = _resolution_uncertainty(ctx)
     a_bias, bias = plate_biases(ctx)
     c0_rel, c0_se, rule = rule_c0_bias(ctx, bias)
+    pair = ctx.mode.c0_pair and rule is None  # needs_pair, from the measurement just read
     alpha = np.array([float(r.run.case.body.alpha_deg) for r in results])
     c = np.array([r.c_alpha for r in results])
     se = np.array([r.c_unc for r in results])
@@ -160,7 +162,7 @@ def analyse(ctx: Context, sec: Section) -> None:
                   "combined uncertainty [-]", "C_alpha paper Table 1 [-]", "C_alpha Eq. 10 [-]",
                   "window start [m]", "window end [m]"], csv_rows)
     sec.csvs.append(p)
-    measured = "combined uncertainty" if counted(bias, needs_pair(ctx)) else "standard error and resolution change"
+    measured = "combined uncertainty" if counted(bias, pair) else "standard error and resolution change"
     fig = calpha_figure(ctx.figure("table1_calpha"), alpha, c, np.array(bars), C_ALPHA_TABLE, EQ10, (a_fit, b_fit),
                         f"ours: SPH, dx = {ctx.mode.dx:g} m (error bars: {measured})")
     sec.figures.append(fig)
@@ -175,7 +177,7 @@ def analyse(ctx: Context, sec: Section) -> None:
     angles = " and ".join(f"{a:g}" for a in plan.BIAS_ANGLES)
     sec.add(*_bias_lines(ctx, bias, f"the {a_bias:g} deg plate",
                          f"Measured at {angles} deg, the larger of them are applied to every "
-                         f"angle's budget.", rule))
+                         f"angle's budget.", rule, pair))
     no_ladder = [f"{a:g}" for a, ri in zip(alpha, res, strict=True) if not _finite(ri)]
     sec.add(f"The verdict compares ours with the paper's Table 1 value (Eq. 10 where Table 1 has no such "
             f"angle): 'agrees' when the difference is at most {VERDICT_K:g} x the combined uncertainty, the root "

@@ -21,7 +21,7 @@ from ditchsim.reproduce.plan import (
     wedge_spec,
 )
 from ditchsim.reproduce.studies.budget import Biases, measured_biases, paired_change_se, ratio_change
-from ditchsim.reproduce.studies.calpha import plate_biases, rule_c0_bias
+from ditchsim.reproduce.studies.calpha import counted, needs_pair, plate_biases, rule_c0_bias
 from ditchsim.reproduce.studies.common import (
     VERDICT_K,
     Context,
@@ -139,7 +139,7 @@ def analyse(ctx: Context, sec: Section) -> None:
                          "value, check", "change", "resolved"], mach_rows))
     else:
         sec.add(f"**Sound speed.** The {m.name} mode runs no sound-speed pair (2 x c0) of its own.", "")
-    if bias.measured:
+    if counted(bias, needs_pair(ctx)):
         angles = " and ".join(f"{a:g}" for a in plan.BIAS_ANGLES)
         c0_rel, c0_se, rule = rule_c0_bias(ctx, bias)
         instead = " in place of this pair's change" if m.c0_pair else ""
