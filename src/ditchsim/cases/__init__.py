@@ -21,7 +21,7 @@ from typing import Any
 import tomli_w
 from pydantic import ValidationError
 
-from ditchsim.cases.schema import Case, section_model, table_fields
+from ditchsim.cases.schema import Case, holds_table, section_model, table_fields
 from ditchsim.errors import InputError
 
 __all__ = ["Case", "bundled_path", "case_description", "case_hash", "dump_case", "list_cases", "load_case",
@@ -135,9 +135,7 @@ def parse_override(text: str) -> tuple[str, str, Any]:
         raise InputError(f"--set {text!r}: expected section.key=value, e.g. body.alpha_deg=15")
     path, raw = (s.strip() for s in text.split("=", 1))
     parts = path.split(".")
-    model = section_model(parts[0])
-    f = model.model_fields.get(parts[1]) if model is not None and len(parts) == 3 else None
-    if f is not None and table_fields(f.annotation) is not None and parts[2]:
+    if len(parts) == 3 and parts[2] and holds_table(parts[0], parts[1]):
         raise InputError(f"--set {text!r}: a key of the table {parts[0]}.{parts[1]} is set with its table: "
                          f"--set '{parts[0]}.{parts[1]}={{{parts[2]} = {raw}}}' (it replaces the file's table whole)")
     if len(parts) != 2 or not all(parts):

@@ -777,6 +777,14 @@ def _allowed(f) -> str:
     return f"{text} ({', '.join(parts)})" if parts else text
 
 
+def holds_table(section: str, key: str) -> bool:
+    """Whether case key ``section.key`` holds a nested table (structure.flaperon), whose keys are set and swept
+    with their table."""
+    model = section_model(section)
+    f = model.model_fields.get(key) if model is not None else None
+    return f is not None and table_fields(f.annotation) is not None
+
+
 def section_model(section: str) -> type[BaseModel] | None:
     """The model of a case section (``[structure]``, which is optional, unwrapped), None if there is none."""
     f = Case.model_fields.get(section)

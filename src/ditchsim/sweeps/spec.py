@@ -41,6 +41,7 @@ import tomli_w
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from ditchsim.cases import Case, case_hash, load_case, parse_override
+from ditchsim.cases.schema import holds_table
 from ditchsim.errors import InputError
 from ditchsim.sph.ensure import run_keys
 
@@ -137,20 +138,11 @@ def override_text(key: str, value: Any) -> str:
     return f"{key}={_toml_value(value)}"
 
 
-def _holds_table(section: str, key: str) -> bool:
-    """Whether case key ``section.key`` holds a nested table (structure.flaperon)."""
-    from ditchsim.cases.schema import section_model, table_fields
-
-    model = section_model(section)
-    sub = model.model_fields.get(key) if model is not None else None
-    return sub is not None and table_fields(sub.annotation) is not None
-
-
 def _check_key(src: str, key: Any) -> str:
     if not isinstance(key, str):
         raise InputError(_where(src, f"axis key {key!r} must be a string section.key"))
     parts = key.split(".")
-    if len(parts) == 3 and parts[2] and _holds_table(parts[0], parts[1]):  # the axis takes the whole table
+    if len(parts) == 3 and parts[2] and holds_table(parts[0], parts[1]):  # the axis takes the whole table
         table = f"{parts[0]}.{parts[1]}"
         raise InputError(_where(src, f"[axes] {key!r}: a key of the table {table} is swept with its table, "
                                      f'"{table}" = [{{{parts[2]} = ...}}, {{{parts[2]} = ...}}] (each replaces the '
