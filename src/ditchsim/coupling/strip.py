@@ -182,8 +182,13 @@ def make_strip(line, thickness: float, dx: float, element_length: float) -> Stri
 def element_length_given(case) -> str:
     """structure.element_length as the case gives it, for messages: ``'auto' (numerics.dx = 0.02 m)`` or
     ``0.01 m``."""
-    given = case.structure.element_length if case.structure is not None else "auto"
+    given = _element_length(case)
     return f"'auto' (numerics.dx = {case.numerics.dx:g} m)" if given == "auto" else f"{given:g} m"
+
+
+def _element_length(case) -> float | str:
+    """structure.element_length as given: a length [m] or 'auto'."""
+    return case.structure.element_length if case.structure is not None else "auto"
 
 
 def element_length_of(case) -> float:
@@ -257,9 +262,8 @@ def flaperon_section(case, mesh_rule: bool = True):
         return build_section(params, opt)
     except InputError as exc:
         text = str(exc)
-        given = case.structure.element_length if case.structure is not None else "auto"
         as_built = f"structure.element_length = {opt.element_size!r} m"
-        if given == "auto" and text.startswith(as_built):
+        if _element_length(case) == "auto" and text.startswith(as_built):
             raise InputError(f"structure.element_length = {element_length_given(case)}"
                              f"{text[len(as_built):]}") from None
         if not text.startswith("structure."):  # a message of the mesh that names no key
