@@ -9,6 +9,8 @@ within one invocation compare. Nothing here is a pass/fail test.
 
     .venv/bin/python benchmarks/bench_passes.py              # dx = 0.01 m (23,018 particles), 400 steps
     .venv/bin/python benchmarks/bench_passes.py --dx 0.01 0.005 --steps 300
+    .venv/bin/python benchmarks/bench_passes.py --set numerics.neighbour_skin=0   # without the kept candidates
+    .venv/bin/python benchmarks/bench_passes.py --case wedge30 --dx 0.005           # a bundled case, its scheme
 """
 
 from __future__ import annotations
@@ -27,9 +29,9 @@ from ditchsim import _threads  # noqa: E402
 #: (label, owner, attribute): the step's passes in the order Simulation.step calls them; owners are the solver's
 #: modules (functions called from the step) or "sim" (methods of the Simulation instance)
 PASSES = (
-    ("kick (x2)", "integrator", "kick"),
-    ("drift", "integrator", "drift"),
-    ("sort (cell list, permutation of the state)", "sim", "_sort"),
+    ("kick + drift", "integrator", "kick_drift"),
+    ("second kick", "integrator", "kick"),
+    ("neighbour refresh (skin check; at a rebuild the sort and the candidates)", "sim", "_refresh"),
     ("continuity + neighbour list", "sim", "_continuity"),
     ("density update", "integrator", "drift_density"),
     ("spray exclusion", "integrator", "exclude_spray"),
@@ -50,12 +52,13 @@ def _wrap(totals: dict[str, float], label: str, fn):
     return timed
 
 
-def profile(dx: float, steps: int) -> None:
+def profile(dx: float, steps: int, sets: list[str], name: str = "dambreak") -> None:
     from ditchsim.cases import load_case
     from ditchsim.sph import integrator
     from ditchsim.sph.simulation import Simulation
 
-    case = load_case("dambreak", [f"numerics.dx={dx:g}", "run.until_time=1.0", *PEER_SCHEME])
+    peer = name == "dambreak"
+    case = load_case(name, [f"numerics.dx={dx:g}", *(["run.until_time=1.0", *PEER_SCHEME] if peer else []), *sets])
     sim = Simulation.from_case(case)
     for _ in range(5):  # warm-up: compilation is cached, first touches of memory
         sim.step()
@@ -79,9 +82,13 @@ def profile(dx: float, steps: int) -> None:
     n = int(sim.info["n_total"])
     # _momentum calls _pressures: report the momentum pass without it
     totals["momentum (+ body force)"] -= totals["EOS + wall pressure"]
-    print(f"\npeer dam break, dx = {dx:g} m: {n} particles, {steps} steps in {wall:.2f} s = "
+    print(f"\n{'peer dam break' if peer else name}, dx = {dx:g} m: {n} particles, {steps} steps in {wall:.2f} s = "
           f"{1e3 * wall / steps:.3f} ms per step, {n * steps / wall:.3e} particle-updates/s; "
           f"threading layer {_threads.layer_in_use()}; {_load()}")
+    q = sim.skin
+    print(f"neighbour skin {case.numerics.neighbour_skin:g} h: " + (f"{q.rebuilds} rebuilds in {steps + 5} steps "
+          f"and the build, every {(steps + 5) / max(q.rebuilds - 1, 1):.1f} steps" if q is not None else "none, "
+          "the cells are sorted and walked every step") + (f"; {' '.join(sets)}" if sets else ""))
     print("| pass | ms per step | share of the step | ns per particle |")
     print("|---|---|---|---|")
     for label, _, _ in PASSES:
@@ -96,9 +103,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dx", type=float, nargs="+", default=[0.01], help="spacings [m] (default 0.01)")
     ap.add_argument("--steps", type=int, default=400, help="timed steps per spacing (default 400)")
+    ap.add_argument("--case", default="dambreak",
+                    help="a bundled case instead of the peer dam break (its own scheme), e.g. wedge30")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a case override on top of the peer scheme, e.g. numerics.neighbour_skin=0 (repeatable)")
     args = ap.parse_args()
     for dx in args.dx:
-        profile(dx, args.steps)
+        profile(dx, args.steps, args.set, args.case)
 
 
 if __name__ == "__main__":

@@ -79,15 +79,22 @@ def scaling(sizes: list[float]) -> None:
               f"{tot / secs[0]:14.3e} | {tot / secs[2]:.3e}")
 
 
-def peer_case(dx: float = PEER_DX, tmax: float = PEER_TMAX, listed: bool = True) -> dict:
-    """ditchsim on the peer dam break; returns its row of the side-by-side table. ``listed`` False: without the
-    2D neighbour list (numerics.neighbour_list = false, every pass walks the cells; the same numbers)."""
+#: ditchsim's variants in the side-by-side table: (label, overrides): the default (the 2D neighbour list with the
+#: candidates kept across steps), the list searched by the cell walk every step, and no list (every pass walks)
+VARIANTS = (("ditchsim", []),
+            ("ditchsim, neighbour_skin = 0", ["numerics.neighbour_skin=0"]),
+            ("ditchsim, neighbour_list = false", ["numerics.neighbour_list=false"]))
+
+
+def peer_case(dx: float = PEER_DX, tmax: float = PEER_TMAX, label: str = "ditchsim",
+              sets: list[str] | None = None) -> dict:
+    """ditchsim on the peer dam break with the case overrides ``sets`` (:data:`VARIANTS`); returns its row of
+    the side-by-side table."""
     from ditchsim.cases import load_case
     from ditchsim.sph.simulation import Simulation
 
     t0 = time.perf_counter()
-    case = load_case("dambreak", [f"numerics.dx={dx:g}", f"run.until_time={tmax:g}", *PEER_SCHEME,
-                                  f"numerics.neighbour_list={str(listed).lower()}"])
+    case = load_case("dambreak", [f"numerics.dx={dx:g}", f"run.until_time={tmax:g}", *PEER_SCHEME, *(sets or [])])
     sim = Simulation.from_case(case)
     build = time.perf_counter() - t0
     info = sim.info
@@ -95,10 +102,13 @@ def peer_case(dx: float = PEER_DX, tmax: float = PEER_TMAX, listed: bool = True)
           f"h = {info['h']:.5f} m, c0 = {info['c0']} m/s; {_load()}")
     sec, n = _timed(sim, until=tmax)
     rate = info["n_total"] * n / sec
+    q = sim.skin
+    print(f"  {label}: " + (f"candidates rebuilt {q.rebuilds} times in {n} steps" if q is not None else
+                            "no candidates kept (the cells are sorted every step)"))
     print(f"  ditchsim: {tmax:g} s simulated in {n} steps, {sec:.2f} s solver time ({build:.2f} s to build): "
           f"{rate:.3e} particle-updates/s ({info['n_fluid'] * n / sec:.3e} counting fluid particles only; we "
           f"carry {info['n_layers']} wall layers); threading layer {_threads.layer_in_use()}")
-    return {"code": "ditchsim" if listed else "ditchsim, neighbour_list = false", "particles": int(info["n_total"]),
+    return {"code": label, "particles": int(info["n_total"]),
             "steps": n, "wall": build + sec, "runtime": sec, "rate": rate}
 
 
@@ -178,7 +188,7 @@ def side_by_side(threads: int, quick: bool) -> None:
         peer_case(dx=0.02, tmax=0.01)
         print("--quick: no peer was run (the peer comparison needs the full dx = 0.01 m, 0.1 s case)")
         return
-    rows = [peer_case(), peer_case(listed=False)]
+    rows = [peer_case(label=label, sets=sets) for label, sets in VARIANTS]
     exe, case = os.environ.get("DSPH_BIN"), os.environ.get("DSPH_CASE")
     if exe and case:
         row = dualsphysics_side_by_side(exe, case, threads)
@@ -193,15 +203,17 @@ def side_by_side(threads: int, quick: bool) -> None:
         rows += pysph_side_by_side(pysph)
     else:
         print("PySPH: not run (set PYSPH=/path/to/pysph or put it on PATH)")
-    if len(rows) == 2:
-        print("no peer was run: the figures above are ditchsim's alone (with and without its neighbour list)")
+    if len(rows) == len(VARIANTS):
+        print("no peer was run: the figures above are ditchsim's alone (its variants)")
         return
+    dsph = next((r for r in rows if r["code"] == "DualSPHysics"), None)
     ours = rows[0]["rate"]
     print(f"\nside by side, this invocation, this machine ({threads} threads), {_load()}:")
-    print(f"  {'code':38s} | particles | steps | wall [s] | run [s] | particle-updates/s | vs ditchsim")
+    print(f"  {'code':38s} | particles | steps | wall [s] | run [s] | particle-updates/s | vs ditchsim"
+          + (" | wall / DualSPHysics wall" if dsph else ""))
     for r in rows:
         print(f"  {r['code']:38s} | {r['particles']:9d} | {r['steps']:5d} | {r['wall']:8.2f} | {r['runtime']:7.2f} "
-              f"| {r['rate']:18.3e} | {r['rate'] / ours:.2f}")
+              f"| {r['rate']:18.3e} | {r['rate'] / ours:.2f}" + (f" | {r['wall'] / dsph['wall']:.2f}" if dsph else ""))
 
 
 def main() -> None:

@@ -232,8 +232,13 @@ def test_case_hash_ignores_run_section_only():
     assert case_hash(base) == case_hash(load_case("wedge30", ["run.until_depth=0.05", "run.snapshots=3"]))
     assert case_hash(base) != case_hash(load_case("wedge30", ["numerics.dx=0.005"]))
     assert case_hash(base) != case_hash(load_case("wedge30", ["motion.vy=5"]))
-    # the neighbour list changes the cost, not the numbers (bit for bit: tests/sph/test_listed_passes.py)
-    assert case_hash(base) == case_hash(load_case("wedge30", ["numerics.neighbour_list=false"]))
+    # the neighbour list changes the cost, not the numbers (bit for bit: tests/sph/test_listed_passes.py); its
+    # skin (the default) changes their rounding, and without the list there is no skin
+    off = case_hash(load_case("wedge30", ["numerics.neighbour_list=false"]))
+    assert off == case_hash(load_case("wedge30", ["numerics.neighbour_skin=0"]))
+    assert off == case_hash(load_case("wedge30", ["numerics.neighbour_list=false", "numerics.neighbour_skin=0.5"]))
+    assert base.numerics.neighbour_skin > 0.0 and case_hash(base) != off
+    assert case_hash(base) != case_hash(load_case("wedge30", ["numerics.neighbour_skin=0.5"]))
 
 
 def test_reference_lists_every_key_with_its_range():

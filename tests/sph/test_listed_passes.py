@@ -3,19 +3,23 @@
 Two implementations of the same sums (neighbours.PairList read by equations.listed_rates and
 boundary.extrapolate_wall_pressure_listed; the cell walk of equations.rates(2) and boundary.wall_pressure(2),
 which 3D uses): every term is computed in the same order from the same operands, so the results must be
-identical, not close. A splashing plate entry (fluid, tank, body and spray particles) after some steps.
+identical, not close (numerics.neighbour_skin = 0: the neighbours found by the cell walk every step). A
+splashing plate entry (fluid, tank, body and spray particles) after some steps. With the skin (the candidates
+kept across steps, neighbours.SkinList) the list holds the same neighbours with the same F, in the order of the
+last rebuild's walk, and a run differs from one without it by the rounding of its sums' order alone.
 """
 
 import numpy as np
+import pytest
 
 from ditchsim.cases import load_case
 from ditchsim.sph import boundary, equations, neighbours
-from ditchsim.sph.kernels import kernel_gradient_factors
+from ditchsim.sph.kernels import kernel_gradient_factors, kernel_values
 from ditchsim.sph.simulation import Simulation
 
 
 def test_listed_passes_equal_the_cell_walk_bit_for_bit():
-    sim = Simulation.from_case(load_case("plate30", ["numerics.dx=0.01"]))
+    sim = Simulation.from_case(load_case("plate30", ["numerics.dx=0.01", "numerics.neighbour_skin=0"]))
     for _ in range(40):
         sim.step()
     s, g, c, q = sim.scheme, sim.grid, sim.cells, sim.pairs
@@ -29,8 +33,9 @@ def test_listed_passes_equal_the_cell_walk_bit_for_bit():
               s.mass, s.c0, s.delta, s.rho0, s.gravity, drho_walk, *mirror)
     drho_list = np.empty_like(sim.drho)
     rec = neighbours.PairList(len(sim.rho), s.h / s.dx)
-    biggest = cont_list(sim.pos, sim.vel, sim.rho, sim.kind, c.cell_sorted, c.cell_start, g.ncx, g.ncy, s.h, s.kid,
-                        s.mass, s.c0, s.delta, s.rho0, s.gravity, drho_list, rec.cap, rec.nbr, rec.nbf, rec.count)
+    biggest = cont_list(sim.pos, sim.vel, sim.rho, sim.kind, c.cell_sorted, c.cell_start, g.ncx, g.ncy,
+                        *sim._no_candidates, s.h, s.kid, s.mass, s.c0, s.delta, s.rho0, s.gravity, drho_list, rec.cap,
+                        rec.nbr, rec.nbf, rec.count)
     assert biggest <= rec.cap
     np.testing.assert_array_equal(drho_list, drho_walk)
     assert np.abs(drho_walk).max() > 0.0
@@ -82,7 +87,8 @@ def test_a_run_with_the_list_equals_one_without_bit_for_bit():
     tank and the beam's body particles) reaches the same state with and without it."""
     states = []
     for flag in ("true", "false"):
-        sim = Simulation.from_case(load_case("elastic_gate", ["numerics.dx=0.002", f"numerics.neighbour_list={flag}"]))
+        sim = Simulation.from_case(load_case("elastic_gate", ["numerics.dx=0.002", f"numerics.neighbour_list={flag}",
+                                                              "numerics.neighbour_skin=0"]))
         assert (sim.pairs is not None) == (flag == "true")
         for _ in range(30):
             sim.step()
@@ -94,7 +100,8 @@ def test_a_run_with_the_list_equals_one_without_bit_for_bit():
 def test_rows_too_short_for_a_step_grow_and_the_step_stays_exact():
     """A particle with more neighbours than the rows hold (rows cut to 6 here) makes the continuity pass's
     list incomplete: the rows grow, the list is built again, and the step equals the cell walk's."""
-    sims = [Simulation.from_case(load_case("plate30", ["numerics.dx=0.01", f"numerics.neighbour_list={flag}"]))
+    sims = [Simulation.from_case(load_case("plate30", ["numerics.dx=0.01", f"numerics.neighbour_list={flag}",
+                                                       "numerics.neighbour_skin=0"]))
             for flag in ("true", "false")]
     listed, walked = sims
     for _ in range(5):
@@ -109,3 +116,86 @@ def test_rows_too_short_for_a_step_grow_and_the_step_stays_exact():
     a, b = listed.state_arrays(), walked.state_arrays()
     for k in a:
         np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+
+
+def _sorted_pairs(q, i):
+    """Particle i's row of a PairList as (neighbour, F) pairs in neighbour order."""
+    k = q.count[i]
+    order = np.argsort(q.nbr[i, :k], kind="stable")
+    return q.nbr[i, :k][order], q.nbf[i, :k][order]
+
+
+def _walked_list(sim):
+    """The list the cell walk finds on the simulation's current positions, sorted afresh on cells of side h:
+    (the permutation of that sort, the list in its order)."""
+    s, n = sim.scheme, len(sim.rho)
+    grid = neighbours.CellGrid.covering(*sim.layout.domain, s.h)
+    cl = neighbours.CellList(grid, n)
+    order = cl.build(sim.pos).copy()
+    pos = np.ascontiguousarray(sim.pos[:, order])
+    vel, rho, kind = np.ascontiguousarray(sim.vel[:, order]), sim.rho[order], sim.kind[order]
+    rec = neighbours.PairList(n, s.h / s.dx)
+    cont_list, _ = equations.listed_rates()
+    rec.fill(lambda *rows: cont_list(pos, vel, rho, kind, cl.cell_sorted, cl.cell_start, grid.ncx, grid.ncy,
+                                     *sim._no_candidates, s.h, s.kid, s.mass, s.c0, s.delta, s.rho0, s.gravity,
+                                     np.empty(n), *rows))
+    return order, rec
+
+
+def test_with_the_skin_the_list_holds_the_walks_neighbours_and_F_at_every_step():
+    """Between rebuilds the state is not sorted and the cells are the last rebuild's: the list found among the
+    candidates holds, at every step, the same neighbours with the same F bit for bit (F comes from the pair's
+    distance alone) as the cell walk on the current positions, in a splashing plate entry whose body moves through
+    the water; and the cells (h + s/2 wide) still let a probe find every particle within 2h."""
+    sim = Simulation.from_case(load_case("plate30", ["numerics.dx=0.01", "numerics.neighbour_skin=0.3"]))
+    s, q = sim.scheme, sim.pairs
+    assert sim.skin is not None and sim.grid.size == pytest.approx(1.15 * s.h)
+    n = len(sim.rho)
+    steps, kept = 40, 0
+    for step in range(steps):
+        before = sim.skin.rebuilds
+        sim.step()
+        kept += sim.skin.rebuilds == before
+        order, rec = _walked_list(sim)
+        back = np.empty(n, dtype=np.int64)
+        back[order] = np.arange(n)  # sorted slot of each particle
+        for i in range(step % 5, n, 5):
+            nb, f = _sorted_pairs(q, i)
+            k = back[i]
+            nb_walk = order[rec.nbr[k, :rec.count[k]]]
+            srt = np.argsort(nb_walk, kind="stable")
+            np.testing.assert_array_equal(nb, nb_walk[srt])
+            np.testing.assert_array_equal(f, rec.nbf[k, :rec.count[k]][srt])
+    # the list was kept over most steps and rebuilt when the particles had moved
+    assert sim.skin.rebuilds >= 2 and kept >= steps // 2
+    # a probe's Shepard sum over the last rebuild's cells equals the brute-force one
+    pts = sim.probe_points()
+    got = sim.probe_pressures()
+    wet = sim.kind == 0
+    for p, v in zip(pts, got, strict=True):
+        r = np.hypot(sim.x[wet] - p[0], sim.y[wet] - p[1])
+        w = kernel_values(r, s.h) * (r < 2.0 * s.h)
+        assert v == pytest.approx(np.sum(w * sim.p[wet]) / np.sum(w) if w.sum() > 0 else 0.0, rel=1e-12, abs=1e-9)
+
+
+def test_a_run_with_the_skin_differs_from_one_without_by_rounding_alone():
+    """The same neighbours in another order: after 60 steps of the plate entry (body, walls, splash) the state
+    agrees to about the rounding of its sums (positions to 1e-12 of dx, densities and velocities to 1e-9 relative),
+    while the neighbour search ran a fraction of the steps."""
+    sims = [Simulation.from_case(load_case("plate30", ["numerics.dx=0.01", f"numerics.neighbour_skin={s}"]))
+            for s in (0.0, 0.3)]
+    for _ in range(60):
+        for sim in sims:
+            sim.step()
+    a, b = (sim.state_arrays() for sim in sims)
+    dx = sims[0].scheme.dx
+    order = [np.argsort(st["pid"]) for st in (a, b)]  # the two runs' particles are in different orders
+    for k in ("x", "y"):
+        np.testing.assert_allclose(a[k][order[0]], b[k][order[1]], rtol=0.0, atol=1e-12 * dx, err_msg=k)
+    vmax = np.abs(a["vy"]).max()
+    for k in ("vx", "vy"):
+        np.testing.assert_allclose(a[k][order[0]], b[k][order[1]], rtol=0.0, atol=1e-9 * vmax, err_msg=k)
+    np.testing.assert_allclose(a["rho"][order[0]], b["rho"][order[1]], rtol=1e-9, err_msg="rho")
+    assert sims[0].force[1] == pytest.approx(sims[1].force[1], rel=1e-8)
+    assert abs(sims[0].force[1]) > 0.0
+    assert sims[1].skin.rebuilds < 30

@@ -67,16 +67,26 @@ def test_checkpoint_views_are_the_state_and_copies_are_not():
     assert all(np.array_equal(views[k], copies[k]) for k in copies)
 
 
-def test_restore_continues_bit_for_bit():
-    case = coarse_wedge("motion.kind='free_drop'", "motion.mass_per_span=50.0")
+@pytest.mark.parametrize("skin", [0.0, 0.3])
+def test_restore_continues_bit_for_bit(skin):
+    """With the skin (numerics.neighbour_skin) the checkpoint falls between two rebuilds of the candidates: the
+    restored run finds the same candidates from the positions of the last rebuild, and rebuilds when the first
+    run does."""
+    case = coarse_wedge("motion.kind='free_drop'", "motion.mass_per_span=50.0", f"numerics.neighbour_skin={skin}")
     a = Simulation.from_case(case)
     for _ in range(15):
         a.step()
     saved = {k: v.copy() for k, v in a.state_arrays().items()}
-    ref = [a.step() for _ in range(15)]
+    if skin:
+        assert not np.array_equal(saved["x"], saved["x_ref"])  # between rebuilds
+        before = a.skin.rebuilds
+    steps = 40 if skin else 15
+    ref = [a.step() for _ in range(steps)]
+    if skin:
+        assert a.skin.rebuilds > before  # the continuation rebuilds
     b = Simulation.restore(case, saved)
     assert b.step_count == 15 and b.t == saved["scalars"][0]
-    got = [b.step() for _ in range(15)]
+    got = [b.step() for _ in range(steps)]
     assert [(r.t, r.fx, r.fy, r.body_vy) for r in got] == [(r.t, r.fx, r.fy, r.body_vy) for r in ref]
     np.testing.assert_array_equal(a.x, b.x)
     np.testing.assert_array_equal(a.rho, b.rho)

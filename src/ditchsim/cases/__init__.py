@@ -336,7 +336,8 @@ def dump_case(case: Case) -> str:
 
 def case_hash(case: Case) -> str:
     """SHA-256 of everything that defines the physics (all but [run], the description and
-    ``numerics.neighbour_list``, which changes the cost and not the numbers: tests/sph/test_listed_passes.py).
+    ``numerics.neighbour_list``, which changes the cost and not the numbers: tests/sph/test_listed_passes.py; its
+    ``neighbour_skin`` changes the rounding and counts when the list is on and the skin not 0).
 
     A checkpoint stores it; a resume with a different physical case is refused, while the stop criterion
     and the outputs may change between the run and its resume. A run made before a key that does not change
@@ -346,5 +347,9 @@ def case_hash(case: Case) -> str:
     data.pop("run", None)
     data["case"].pop("description", None)
     data["case"].pop("name", None)
-    data["numerics"].pop("neighbour_list", None)
+    num = data["numerics"]
+    # the skin changes the rounding (the order of the sums), and only with the list; without it the hash is the
+    # one of a run made before the skin existed
+    if not (num.pop("neighbour_list", True) and num.get("neighbour_skin", 0.0) > 0.0):
+        num.pop("neighbour_skin", None)
     return hashlib.sha256(tomli_w.dumps(data).encode()).hexdigest()

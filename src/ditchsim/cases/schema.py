@@ -488,8 +488,14 @@ class NumericsSection(_Section):
     shifting: bool = _field(False, "Particle shifting (regularises the particle distribution)")
     neighbour_list: bool = _field(
         True, "2D: search the neighbours once per step and keep them, with their kernel gradients, for the wall "
-        "pressure and momentum passes (faster; about 12 bytes per neighbour, some 300-450 per particle, more "
-        "memory); false: every pass walks the cells, as 3D always does. The results are the same bit for bit")
+        "pressure and momentum passes (faster; about 12 bytes per neighbour, some 300-450 per particle, and "
+        "with neighbour_skin 4 bytes per candidate, some 250 more); false: every pass walks the cells, as 3D "
+        "always does. The results are the same bit for bit (with neighbour_skin = 0)")
+    neighbour_skin: float = _field(
+        0.2, "2D with neighbour_list: skin s of the candidate list kept across steps (a Verlet list), as a "
+        "fraction of h: the neighbours are searched among the candidates within 2h + s of the last rebuild, which "
+        "comes when a particle has moved by s/2 (the same neighbours; the sums' order, and so their rounding, "
+        "is the rebuild's). 0: search the cells every step", "", ge=0.0, le=1.0)
     pressure_floor: Literal["none"] | float = _field(
         "none", "Lower bound on the pressure (e.g. 0 or a small negative value); 'none' keeps tension", "Pa")
     c0_factor: float = _field(10.0, "Automatic c0 is at least c0_factor x the largest expected speed", "",

@@ -229,23 +229,45 @@ def rates(dim: int):
     return continuity_rate, momentum_rate
 
 
+@njit(cache=True, inline="always")
+def listed_pair(i, ki, j, m, sd, sdiff, xi, yi, vxi, vyi, rhoi, x, y, vx, vy, rho, kind, support2, inv_h, wc, inv_h2,
+                kid, hyd, cap, nbr, nbf):
+    """Candidate j of particle i in :func:`listed_rates`' continuity pass: when it is a neighbour (within 2h, not i;
+    a dummy's fluid ones only), record it in slot m of i's row with its F and, for a fluid i, add its continuity
+    terms; returns (m, sd, sdiff) after it."""
+    if ki != 0 and kind[j] != 0:  # a dummy records its fluid neighbours only
+        return m, sd, sdiff
+    dx = xi - x[j]
+    dy = yi - y[j]
+    r2 = dx * dx + dy * dy
+    if r2 >= support2 or j == i:
+        return m, sd, sdiff
+    f = record_pair(nbr, nbf, i, m, cap, j, r2, inv_h, wc, inv_h2, kid)
+    if ki == 0:
+        sd, sdiff = continuity_pair(sd, sdiff, j, f, dx, dy, 0.0, 1.0, vxi, vyi, 0.0, rhoi, yi, vx, vy, vy, rho, y,
+                                    kind, hyd, False)
+    return m + 1, sd, sdiff
+
+
 @cache
-def listed_rates():
+def listed_rates(skin: bool = False):
     """2D (continuity_rate, momentum_rate) with the neighbour list (:class:`ditchsim.sph.neighbours.PairList`).
-    The continuity pass walks the cells as :func:`rates` does and records every particle's neighbours on the
-    way (with their F, which it computes anyway; a dummy's fluid neighbours); the momentum pass then reads them.
-    The same sums as :func:`rates` (2), term by term in the same order: the same numbers bit for bit."""
-    three = False
+    The continuity pass finds every particle's neighbours and records them on the way (with their F, which it
+    computes anyway; a dummy's fluid neighbours); the momentum pass then reads them. Without ``skin`` it finds
+    them by walking the cells as :func:`rates` does: the same sums as :func:`rates` (2), term by term in the same
+    order, the same numbers bit for bit. With it, among the candidates kept across steps
+    (:class:`ditchsim.sph.neighbours.SkinList`: the same neighbours, in the order of the last rebuild's walk).
+    Both take the cells and the candidates (``snbr``, ``scount``: empty rows without the skin)."""
 
     @njit(cache=True, fastmath=False, parallel=True, error_model="numpy")
-    def continuity_rate(pos, vel, rho, kind, cell, cell_start, ncx, ncy, h, kid, mass, c0, delta, rho0, g, drho,
-                        cap, nbr, nbf, count):
+    def continuity_rate(pos, vel, rho, kind, cell, cell_start, ncx, ncy, snbr, scount, h, kid, mass, c0, delta,
+                        rho0, g, drho, cap, nbr, nbf, count):
         """Fill drho [kg/m^3/s] of the fluid particles (0 elsewhere) and the neighbour list: every particle's
-        neighbours j != i within 2h in the walk's order, with their F_ij, into ``nbr[i, :count[i]]`` and
-        ``nbf`` (a wall or body particle's fluid neighbours only, excluded spray none). ``count[i]`` is the true
-        number even above the rows' ``cap`` (the row then holds the first ``cap``); returns the largest count
-        (above ``cap`` the list is incomplete: :meth:`ditchsim.sph.neighbours.PairList.fill` walks again with
-        longer rows; drho is right either way)."""
+        neighbours j != i within 2h, in the walk's (or the candidates') order, with their F_ij, into
+        ``nbr[i, :count[i]]`` and ``nbf`` (a wall or body particle's fluid neighbours only, excluded spray none).
+        ``count[i]`` is the true number even above the rows' ``cap`` (the row then holds the first ``cap``);
+        returns the largest count (above ``cap`` the list is incomplete:
+        :meth:`ditchsim.sph.neighbours.PairList.fill` walks again with longer rows; drho is right either way)."""
         support2 = 4.0 * h * h
         inv_h = 1.0 / h
         inv_h2 = inv_h * inv_h
@@ -256,8 +278,7 @@ def listed_rates():
         y = pos[1]
         vx = vel[0]
         vy = vel[1]
-        n = x.shape[0]
-        for i in prange(n):
+        for i in prange(x.shape[0]):
             ki = kind[i]
             m = 0
             if ki >= 3:  # excluded spray
@@ -271,63 +292,61 @@ def listed_rates():
             rhoi = rho[i]
             sd = 0.0
             sdiff = 0.0
-            cx, cy, cz = cell_coords(cell[i], ncx, ncy)
-            for row in range(max(cy - 2, 0), min(cy + 3, ncy)):
-                j0, j1 = row_span(cell_start, ncx, row, cx)
-                for j in range(j0, j1):
-                    if ki != 0 and kind[j] != 0:  # a dummy records its fluid neighbours only
-                        continue
-                    dx = xi - x[j]
-                    dy = yi - y[j]
-                    r2 = dx * dx + dy * dy
-                    if r2 >= support2 or j == i:
-                        continue
-                    f = record_pair(nbr, nbf, i, m, cap, j, r2, inv_h, wc, inv_h2, kid)
-                    m += 1
-                    if ki == 0:
-                        sd, sdiff = continuity_pair(sd, sdiff, j, f, dx, dy, 0.0, 1.0, vxi, vyi, 0.0, rhoi, yi, vx,
-                                                    vy, vy, rho, y, kind, hyd, three)
+            if skin:
+                for k in range(scount[i]):
+                    m, sd, sdiff = listed_pair(i, ki, snbr[i, k], m, sd, sdiff, xi, yi, vxi, vyi, rhoi, x, y, vx, vy,
+                                               rho, kind, support2, inv_h, wc, inv_h2, kid, hyd, cap, nbr, nbf)
+            else:
+                cx, cy, cz = cell_coords(cell[i], ncx, ncy)
+                for row in range(max(cy - 2, 0), min(cy + 3, ncy)):
+                    j0, j1 = row_span(cell_start, ncx, row, cx)
+                    for j in range(j0, j1):
+                        m, sd, sdiff = listed_pair(i, ki, j, m, sd, sdiff, xi, yi, vxi, vyi, rhoi, x, y, vx, vy,
+                                                   rho, kind, support2, inv_h, wc, inv_h2, kid, hyd, cap, nbr, nbf)
             count[i] = m
             drho[i] = mass * (sd + diff * sdiff) if ki == 0 else 0.0
         return largest(count)
 
-    @njit(cache=True, fastmath=False, parallel=True, error_model="numpy")
-    def momentum_rate(pos, vel, rho, p, kind, nbr, nbf, count, h, mass, c0, alpha, alpha_wall, g, acc, mu_max):
-        """Fill acc [m/s^2] of fluid and body particles and mu_max = max_j |mu_ij| [m/s] (time step)."""
-        eta2 = 0.01 * h * h
-        x = pos[0]
-        y = pos[1]
-        vx = vel[0]
-        vy = vel[1]
-        for i in prange(x.shape[0]):
-            ki = kind[i]
-            if ki == 1 or ki >= 3:  # tank wall, excluded spray
-                acc[0, i] = 0.0
-                acc[1, i] = 0.0
-                mu_max[i] = 0.0
-                continue
-            xi = x[i]
-            yi = y[i]
-            vxi = vx[i]
-            vyi = vy[i]
-            rhoi = rho[i]
-            pri = p[i]
-            sx = 0.0
-            sy = 0.0
-            sz = 0.0
-            mumax = 0.0
-            for k in range(count[i]):  # a body particle's list holds its fluid neighbours only
-                j = nbr[i, k]
-                dx = xi - x[j]
-                dy = yi - y[j]
-                sx, sy, sz, mumax = momentum_pair(sx, sy, sz, mumax, j, nbf[i, k], dx, dy, 0.0, dx * dx + dy * dy,
-                                                  1.0, ki, vxi, vyi, 0.0, rhoi, pri, vx, vy, vy, rho, p, kind, h,
-                                                  eta2, c0, alpha, alpha_wall, three)
-            acc[0, i] = mass * sx
-            acc[1, i] = mass * sy - (g if ki == 0 else 0.0)
-            mu_max[i] = mumax
+    return continuity_rate, listed_momentum_rate
 
-    return continuity_rate, momentum_rate
+
+@njit(cache=True, fastmath=False, parallel=True, error_model="numpy")
+def listed_momentum_rate(pos, vel, rho, p, kind, nbr, nbf, count, h, mass, c0, alpha, alpha_wall, g, acc, mu_max):
+    """2D momentum pass over the neighbour list (:func:`listed_rates`): fill acc [m/s^2] of fluid and body
+    particles and mu_max = max_j |mu_ij| [m/s] (time step)."""
+    three = False
+    eta2 = 0.01 * h * h
+    x = pos[0]
+    y = pos[1]
+    vx = vel[0]
+    vy = vel[1]
+    for i in prange(x.shape[0]):
+        ki = kind[i]
+        if ki == 1 or ki >= 3:  # tank wall, excluded spray
+            acc[0, i] = 0.0
+            acc[1, i] = 0.0
+            mu_max[i] = 0.0
+            continue
+        xi = x[i]
+        yi = y[i]
+        vxi = vx[i]
+        vyi = vy[i]
+        rhoi = rho[i]
+        pri = p[i]
+        sx = 0.0
+        sy = 0.0
+        sz = 0.0
+        mumax = 0.0
+        for k in range(count[i]):  # a body particle's list holds its fluid neighbours only
+            j = nbr[i, k]
+            dx = xi - x[j]
+            dy = yi - y[j]
+            sx, sy, sz, mumax = momentum_pair(sx, sy, sz, mumax, j, nbf[i, k], dx, dy, 0.0, dx * dx + dy * dy,
+                                              1.0, ki, vxi, vyi, 0.0, rhoi, pri, vx, vy, vy, rho, p, kind, h,
+                                              eta2, c0, alpha, alpha_wall, three)
+        acc[0, i] = mass * sx
+        acc[1, i] = mass * sy - (g if ki == 0 else 0.0)
+        mu_max[i] = mumax
 
 
 @njit(cache=True, inline="always")
@@ -532,3 +551,4 @@ def symmetric_rates(dim: int):
                 acc[1, i] -= g
 
     return continuity_rate, momentum_rate
+

@@ -95,6 +95,24 @@ def drift(pos, vel, kind, pid, dt, b0, body_d, body_v):
 
 
 @njit(cache=True, fastmath=False, parallel=True)
+def kick_drift(pos, vel, acc, kind, pid, half_dt, dt, b0, body_d, body_v):
+    """Steps 1 and 2 in one pass over the particles: :func:`kick` by ``half_dt``, then :func:`drift` by ``dt``
+    (the same operations per particle in the same order, so the same numbers as the two passes)."""
+    for i in prange(pos.shape[1]):
+        k = kind[i]
+        if k == 0:
+            for r in range(pos.shape[0]):
+                v = vel[r, i] + half_dt * acc[r, i]
+                vel[r, i] = v
+                pos[r, i] += dt * v
+        elif k == 2:
+            j = pid[i] - b0
+            for r in range(pos.shape[0]):
+                pos[r, i] += body_d[r, j]
+                vel[r, i] = body_v[r, j]
+
+
+@njit(cache=True, fastmath=False, parallel=True)
 def set_body_velocity(vel, kind, pid, b0, body_v):
     """Velocity of the body particles (kind 2) for the rate evaluation, per particle (``body_v[:, pid - b0]``)."""
     for i in prange(vel.shape[1]):

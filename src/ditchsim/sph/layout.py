@@ -38,6 +38,8 @@ BYTES_PER_PARTICLE = 8 * 9 + 1 + 4 + 4 * 3
 # 318.2 / 445.7 MB: growth 544.4 and 542.4 bytes/particle, of which the 2D neighbour list (numerics.neighbour_list,
 # on by default) is 448 at its exact size (pair_list_bytes, counted on top): 94-96 for the rest (base 213.7 MB);
 # the smaller wedge of tests/sph/test_memory.py, 30,753 -> 117,622 particles, grew by 550.2 (102.2 for the rest).
+# With the candidates kept across steps (numerics.neighbour_skin 0.2, 2026-12-21: pair_list_bytes 688 in all) the
+# same three runs peaked at 296.6 / 367.1 / 551.5 MB, growth 771.7 and 784.9 bytes/particle: 84-97 for the rest.
 # The rest was 211-216 before the snapshots went in pieces and the dead rows were shared (2026-12-20), 235-243
 # before the in-place sort and 331-344 before the single-precision snapshots. The check counts 110 (~8 % over
 # 102) over a 280 MB base; tests/sph/test_memory.py keeps the per-particle figures above a new measurement.
@@ -66,13 +68,17 @@ def peak_memory_bytes(n: int, n_cells: int, dim: int = 2, pair_bytes: int = 0) -
 
 def pair_list_bytes(case) -> int:
     """Bytes per particle of the 2D neighbour list at its initial rows (``numerics.neighbour_list``; 0 in 3D or
-    without it): :meth:`ditchsim.sph.neighbours.PairList.bytes_per_particle`, exact, so not part of the measured
-    figure above."""
-    from ditchsim.sph.neighbours import PairList
+    without it), with the candidates kept across steps when it has a skin (``numerics.neighbour_skin``):
+    :meth:`ditchsim.sph.neighbours.PairList.bytes_per_particle` and
+    :meth:`ditchsim.sph.neighbours.SkinList.bytes_per_particle`, exact, so not part of the measured figure above."""
+    from ditchsim.sph.neighbours import PairList, SkinList
 
     if int(case.case.dimension) == 3 or not case.numerics.neighbour_list:
         return 0
-    return PairList.bytes_per_particle(PairList.initial_capacity(float(case.numerics.h_over_dx)))
+    h_dx = float(case.numerics.h_over_dx)
+    skin = float(case.numerics.neighbour_skin)
+    cand = SkinList.bytes_per_particle(SkinList.initial_capacity(h_dx, skin), 2) if skin > 0.0 else 0
+    return PairList.bytes_per_particle(PairList.initial_capacity(h_dx)) + cand
 
 
 # Particle ids, cell indices and sort orders are int32: no case may need more particles, more neighbour cells

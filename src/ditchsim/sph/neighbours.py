@@ -1,7 +1,8 @@
 """Cell-linked list: particles sorted by cell, with the first index of every cell, in 2D and 3D.
 
-The domain box is cut into square (cubic) cells of side h (half the kernel support 2h), numbered row by row
-and plane by plane, ``c = (cz * ncy + cy) * ncx + cx`` (2D: one plane, ncz = 1, cz = 0). Every step the
+The domain box is cut into square (cubic) cells of side h (half the kernel support 2h; h + s/2 in 2D with the
+skin of :class:`SkinList`), numbered row by row and plane by plane, ``c = (cz * ncy + cy) * ncx + cx`` (2D: one
+plane, ncz = 1, cz = 0). Every step (in 2D with the skin, at every rebuild) the
 particles are counting-sorted by cell (stable, O(N), so the order is deterministic) and the state arrays are
 permuted into that order; the neighbours of a particle in cell (cx, cy, cz) are then the contiguous index
 ranges ``cell_start[row*ncx + cx-2] : cell_start[row*ncx + cx+3]`` of the rows ``row = cz'*ncy + cy'`` for
@@ -11,11 +12,16 @@ cells: clamping never increases the cell distance of a pair, so every pair close
 reach and the search stays exact (only slower). Positions are structure-of-arrays rows, ``pos[k]`` the k-th
 coordinate of every particle (x, y and, in 3D, z).
 
-In 2D the cells are walked once per step (:class:`PairList`): the continuity pass records every particle's
-neighbours within 2h, in the order the walk meets them, with the kernel gradient factor F of each pair, and the
+In 2D the neighbours are searched once per step (:class:`PairList`): the continuity pass records every particle's
+neighbours within 2h, in the order it meets them, with the kernel gradient factor F of each pair, and the
 wall pressure and momentum passes read the list instead of walking the cells again (all three see the same
-positions, r^{n+1}: module :mod:`ditchsim.sph.integrator`). The sums run over the same neighbours in the same
-order with the same F, so the result is bit for bit that of the walk. In 3D a particle has about 4 times the
+positions, r^{n+1}: module :mod:`ditchsim.sph.integrator`). Found by the cell walk, the sums run over the same
+neighbours in the same order with the same F, so the result is bit for bit that of the walk. With a skin s
+(``numerics.neighbour_skin``, the default; :class:`SkinList`) the continuity pass searches among candidates kept
+across steps, every neighbour within 2h + s at the last rebuild, and the state is sorted by cell only at a
+rebuild, when a particle has moved by s/2: the same neighbours, in the rebuild's order. The cells are then
+h + s/2 wide, so that a walk of 2 cells each side over the rebuild's cells still reaches 2h + s, and every other
+pass that walks them (probes, shifting) stays exact between rebuilds. In 3D a particle has about 4 times the
 neighbours, and the list would take 1.1-1.4 kB per particle: the 3D passes walk the cells, each fluid pair
 once (:func:`ditchsim.sph.equations.symmetric_rates`, in the blocks of :func:`sweep_phase`).
 """
@@ -245,9 +251,10 @@ def largest(count):
     return biggest
 
 
-def lattice_neighbours(h_over_dx: float) -> int:
-    """Neighbours within 2h of a particle of the square lattice of spacing dx (itself not counted)."""
-    reach = 2.0 * h_over_dx
+def lattice_neighbours(h_over_dx: float, reach_over_h: float = 2.0) -> int:
+    """Neighbours within ``reach_over_h`` h (the kernel support 2h by default) of a particle of the square lattice
+    of spacing dx (itself not counted)."""
+    reach = reach_over_h * h_over_dx
     k = int(np.ceil(reach))
     i, j = np.meshgrid(np.arange(-k, k + 1), np.arange(-k, k + 1))
     return int(np.count_nonzero(i * i + j * j < reach * reach)) - 1
@@ -286,8 +293,7 @@ class PairList:
         """Fill the list by ``walk(cap, nbr, nbf, count)``, a pass that records every particle's neighbours into
         the rows (:func:`ditchsim.sph.equations.listed_rates`' continuity pass) and returns the largest count:
         while a particle had more than the rows hold, the rows grow and the pass walks again."""
-        while (biggest := walk(self.cap, self.nbr, self.nbf, self.count)) > self.cap:
-            self.grow(biggest)
+        fill_rows(self, walk, ("nbr", "nbf"))
 
     def grow(self, biggest: int) -> None:
         """Rows for ``biggest`` neighbours with the margin (the contents are lost: fill again)."""
@@ -300,6 +306,120 @@ class PairList:
     @property
     def nbytes(self) -> int:
         return self.nbr.nbytes + self.nbf.nbytes + self.count.nbytes
+
+
+def fill_rows(rows, walk, fields: tuple[str, ...]) -> None:
+    """Fill a list's rows (:class:`PairList`, :class:`SkinList`) by ``walk(cap, *rows.<fields>, count)``, a pass that
+    records at most ``cap`` entries per particle and returns the largest true count: while a particle had more
+    than the rows hold, the rows grow (``rows.grow``, new arrays) and the pass walks again."""
+    while (biggest := walk(rows.cap, *(getattr(rows, f) for f in fields), rows.count)) > rows.cap:
+        rows.grow(biggest)
+
+
+class SkinList:
+    """The 2D candidate list of N particles, kept across steps (a Verlet list with a skin; Verlet 1967): every
+    particle's neighbours within 2h + s at the last rebuild, ``s`` the skin (``numerics.neighbour_skin`` x h), in
+    the cell walk's order, and the positions ``ref`` they were found at (a dummy's fluid neighbours only, as
+    :class:`PairList`).
+
+    A pair closer than 2h now was closer than 2h + s at the rebuild while no particle has moved by s/2 since
+    (:meth:`holds`): each step's continuity pass then finds its neighbours among the candidates
+    (:func:`ditchsim.sph.equations.listed_rates`, skin variant) instead of walking the cells, and the state is
+    sorted by cell only at a rebuild. The cells are h + s/2 wide (:class:`ditchsim.sph.simulation.Simulation`), so
+    every other pass that walks 2 cells each side (probes, shifting) still reaches every particle within 2h of a
+    particle or a point while the cells are those of the rebuild: the search stays exact between rebuilds.
+    ``nbr`` (int32) rows of ``cap`` entries and ``count`` (4 bytes per entry), ``ref`` dim rows (8 bytes)."""
+
+    INITIAL = PairList.INITIAL
+    PAIR_MARGIN = PairList.PAIR_MARGIN
+
+    def __init__(self, n: int, dim: int, h: float, skin: float, h_over_dx: float):
+        self.n = n
+        self.skin = skin
+        self.radius2 = (2.0 * h + skin) ** 2
+        self.count = np.zeros(n, dtype=np.int32)
+        self.ref = np.zeros((dim, n))
+        self.rebuilds = 0
+        self._alloc(self.initial_capacity(h_over_dx, skin / h))
+
+    @classmethod
+    def initial_capacity(cls, h_over_dx: float, skin_over_h: float) -> int:
+        return int(np.ceil(cls.INITIAL * lattice_neighbours(h_over_dx, 2.0 + skin_over_h))) + 1
+
+    def _alloc(self, cap: int) -> None:
+        self.cap = cap
+        self.nbr = np.zeros((self.n, cap), dtype=np.int32)
+
+    def grow(self, biggest: int) -> None:
+        """Rows for ``biggest`` candidates with the margin (the contents are lost: fill again)."""
+        self._alloc(int(np.ceil(self.PAIR_MARGIN * biggest)))
+
+    def holds(self, pos: np.ndarray) -> bool:
+        """Whether the list still holds every pair within 2h at positions ``pos``: no particle has moved by s/2
+        or more since the rebuild (a pair's distance then changed by less than s)."""
+        return not moved_beyond(pos, self.ref, 0.25 * self.skin * self.skin)
+
+    def rebuild(self, pos: np.ndarray, kind: np.ndarray, cells: CellList) -> None:
+        """The candidates of the particles at ``pos``, sorted by cell in ``cells`` (their order now)."""
+        self.ref[:] = pos
+        g = cells.grid
+        fill_rows(self, lambda cap, nbr, count: record_candidates(self.ref, kind, cells.cell_sorted,
+                                                                  cells.cell_start, g.ncx, g.ncy, self.radius2,
+                                                                  cap, nbr, count), ("nbr",))
+        self.rebuilds += 1
+
+    @staticmethod
+    def bytes_per_particle(cap: int, dim: int) -> int:
+        return cap * 4 + 4 + 8 * dim
+
+    @property
+    def nbytes(self) -> int:
+        return self.nbr.nbytes + self.count.nbytes + self.ref.nbytes
+
+
+@njit(cache=True)
+def moved_beyond(pos, ref, limit2):
+    """Whether any particle is at a squared distance ``limit2`` or more from its position in ``ref`` (serial, with
+    an early exit: exact)."""
+    for i in range(pos.shape[1]):
+        d2 = 0.0
+        for k in range(pos.shape[0]):
+            d = pos[k, i] - ref[k, i]
+            d2 += d * d
+        if not d2 < limit2:  # NaN too: a blown-up particle forces a rebuild, and the health check names it
+            return True
+    return False
+
+
+@njit(cache=True, fastmath=False, parallel=True)
+def record_candidates(pos, kind, cell, cell_start, ncx, ncy, radius2, cap, nbr, count):
+    """2D: every particle's neighbours j != i closer than sqrt(``radius2``), in the cell walk's order, into
+    ``nbr[i, :count[i]]`` (a wall or body particle's fluid neighbours, excluded spray none; at most ``cap``, the
+    true count in ``count``); returns the largest count (:func:`fill_rows`). The cells must be at least half the
+    radius wide (2 cells each side)."""
+    x = pos[0]
+    y = pos[1]
+    for i in prange(x.shape[0]):
+        ki = kind[i]
+        m = 0
+        if ki < 3:
+            xi = x[i]
+            yi = y[i]
+            cx, cy, cz = cell_coords(cell[i], ncx, ncy)
+            for row in range(max(cy - 2, 0), min(cy + 3, ncy)):
+                j0, j1 = row_span(cell_start, ncx, row, cx)
+                for j in range(j0, j1):
+                    if ki != 0 and kind[j] != 0:
+                        continue
+                    dx = xi - x[j]
+                    dy = yi - y[j]
+                    if dx * dx + dy * dy >= radius2 or j == i:
+                        continue
+                    if m < cap:
+                        nbr[i, m] = j
+                    m += 1
+        count[i] = m
+    return largest(count)
 
 
 #: the symmetric passes' blocks: 2 bands (cell planes in 3D, cell rows in 2D) by SWEEP_WIDTH cells in x

@@ -1,12 +1,14 @@
 """The SPH solver API used by the run loop (``ditchsim.sph.run``): build from a case, step, report.
 
 A step (:meth:`Simulation.step`) is the composition, in this order, of
-``kick`` -> body motion + ``drift`` -> cell-list sort -> ``continuity_rate`` (+ delta-SPH) ->
+body motion -> ``kick`` + ``drift`` (one pass) -> cell-list sort (2D: at a rebuild) -> ``continuity_rate`` ->
 ``drift_density`` -> ``fluid_pressure`` (Tait EOS) -> ``extrapolate_wall_pressure`` (Adami et al. 2012) ->
 ``momentum_rate`` -> ``body_force`` -> ``kick`` -> free-body update -> ``stable_dt``
 (see :mod:`ditchsim.sph.integrator` for the scheme). In 2D the continuity pass also records each particle's
 neighbours, which the wall pressure and momentum passes read instead of walking the cells again
-(``numerics.neighbour_list``, :class:`ditchsim.sph.neighbours.PairList`; the same numbers bit for bit). In 3D
+(``numerics.neighbour_list``, :class:`ditchsim.sph.neighbours.PairList`; the same numbers bit for bit), and it
+searches them among the candidates kept across steps (``numerics.neighbour_skin``,
+:class:`ditchsim.sph.neighbours.SkinList`): the sort and the cell walk then run only at a rebuild. In 3D
 the continuity and momentum passes evaluate each fluid pair once and add it to both particles
 (:func:`ditchsim.sph.equations.symmetric_rates`), in blocks whose order the sorted state alone fixes. Every other
 kernel writes only its own particle's entries and every reduction is serial (or an exact max), so a run is the
@@ -209,15 +211,20 @@ class Simulation:
         self._rho_min = 0.0 if scheme.p_floor is None else float(eos.density_array(scheme.p_floor, scheme.rho0,
                                                                                    scheme.c0))
         d = layout.domain
+        # 2D with the list: the candidates are kept across steps with a skin s (neighbours.SkinList) and the
+        # cells are h + s/2 wide, so that every walk of 2 cells each side stays exact between rebuilds
+        use_list = dim == 2 and case.numerics.neighbour_list
+        skin = float(case.numerics.neighbour_skin) * scheme.h if use_list else 0.0
+        cell = scheme.h + 0.5 * skin
         # excluded particles rest here: far outside the domain, beyond every kernel support
         self._park = np.zeros(dim)
         self._park[0], self._park[1] = d[0] - 1.0e3 * max(d[2] - d[0], d[3] - d[1]), d[1]
         if dim == 3:
             zr = layout.z_range
             self._park[2] = zr[0]
-            self.grid = neighbours.CellGrid.covering(d[0], d[1], d[2], d[3], scheme.h, zr[0], zr[1])
+            self.grid = neighbours.CellGrid.covering(d[0], d[1], d[2], d[3], cell, zr[0], zr[1])
         else:
-            self.grid = neighbours.CellGrid.covering(d[0], d[1], d[2], d[3], scheme.h)  # reach-2 cells
+            self.grid = neighbours.CellGrid.covering(d[0], d[1], d[2], d[3], cell)  # reach-2 cells
         self.cells = neighbours.CellList(self.grid, n)
         # the 3D symmetry planes (neighbours.image_planes): flags, z = span, the cell planes their images need
         g, reach = self.grid, 2.0 * scheme.h
@@ -229,11 +236,14 @@ class Simulation:
         self._continuity_rate, self._momentum_rate = (equations.symmetric_rates(dim) if self._symmetric
                                                       else equations.rates(dim))
         self._wall_pressure = boundary.wall_pressure(dim)
-        # 2D: one neighbour search per step, read by the three passes (neighbours.PairList); 3D walks the cells
-        use_list = dim == 2 and case.numerics.neighbour_list
-        self.pairs = neighbours.PairList(n, float(case.numerics.h_over_dx)) if use_list else None
+        # 2D: one neighbour search per step, read by the three passes (neighbours.PairList), among the candidates
+        # kept across steps (neighbours.SkinList) when there is a skin; 3D walks the cells
+        h_dx = float(case.numerics.h_over_dx)
+        self.pairs = neighbours.PairList(n, h_dx) if use_list else None
+        self.skin = neighbours.SkinList(n, dim, scheme.h, skin, h_dx) if skin > 0.0 else None
         if self.pairs is not None:
-            self._continuity_listed, self._momentum_listed = equations.listed_rates()
+            self._continuity_listed, self._momentum_listed = equations.listed_rates(self.skin is not None)
+        self._no_candidates = (np.zeros((0, 1), dtype=np.int32), np.zeros(0, dtype=np.int32))  # without the skin
         self.n_fluid, self.n_wall, self.n_body = nf, nw, nb
         self.t = 0.0
         self.step_count = 0
@@ -251,7 +261,7 @@ class Simulation:
                   layout.span if layout.z_symmetry[1] and z1 == layout.span and z0 > 0.0 else 0.5 * (z0 + z1))
             self._probe0 = np.column_stack([self._probe0, np.full(len(self._probe0), zp)])
         self._set_body_velocity()
-        self._sort()
+        self._rebuild()
         self._build_pairs()
         self._momentum()
         if self.body is not None:
@@ -316,7 +326,7 @@ class Simulation:
         and the 2D neighbour list."""
         arrays = [self.pos, self.vel, self.rho, self.acc, self.drho, self.p, self.kind, self.pid]  # mu = drho
         return (sum(a.nbytes for a in arrays) + self.cells.nbytes
-                + (self.pairs.nbytes if self.pairs is not None else 0))
+                + sum(q.nbytes for q in (self.pairs, self.skin) if q is not None))
 
     # ---------------------------------------------------------------- the step
     def _sort(self) -> None:
@@ -337,12 +347,26 @@ class Simulation:
         if self._symmetric:  # the cell list's unsorted cells are free until the next sort
             neighbours.count_dummies(self.kind, self.cells.cell)
 
+    def _rebuild(self) -> None:
+        """Sort the particles by cell and, with a skin, find their candidates (neighbours.SkinList)."""
+        self._sort()
+        if self.skin is not None:
+            self.skin.rebuild(self.pos, self.kind, self.cells)
+
+    def _refresh(self) -> None:
+        """After the particles moved: sort them again, or with a skin only when its candidates no longer hold
+        every neighbour."""
+        if self.skin is None or not self.skin.holds(self.pos):
+            self._rebuild()
+
     def _record_pairs(self, drho: np.ndarray) -> None:
-        """2D: the continuity pass over the cell walk into ``drho``, recording the neighbour list as it goes."""
+        """2D: the continuity pass over the cell walk (or the candidates) into ``drho``, recording the neighbour
+        list as it goes."""
         s, g, c = self.scheme, self.grid, self.cells
+        cand = (self.skin.nbr, self.skin.count) if self.skin is not None else self._no_candidates
         self.pairs.fill(lambda *rows: self._continuity_listed(
-            self.pos, self.vel, self.rho, self.kind, c.cell_sorted, c.cell_start, g.ncx, g.ncy, s.h, s.kid, s.mass,
-            s.c0, s.delta, s.rho0, s.gravity, drho, *rows))
+            self.pos, self.vel, self.rho, self.kind, c.cell_sorted, c.cell_start, g.ncx, g.ncy, *cand, s.h, s.kid,
+            s.mass, s.c0, s.delta, s.rho0, s.gravity, drho, *rows))
 
     def _build_pairs(self) -> None:
         """2D: the neighbour list of the sorted particles outside a step (its rates go to drho, which no one reads
@@ -358,7 +382,7 @@ class Simulation:
         shifting.apply_shift(self.pos, self._shift)
         if self._sym:
             integrator.reflect_z(self.pos, self.vel, self.kind, self._sym, self._mirror[1])
-        self._sort()
+        self._refresh()
 
     def _continuity(self) -> None:
         if self.pairs is not None:
@@ -427,16 +451,15 @@ class Simulation:
             raise SimulationError(f"step {self.step_count + 1}, t = {self.t:.6g} s: time step dt = {dt!r} s "
                                   f"is not positive and finite (accelerations blew up)")
         half = 0.5 * dt
-        integrator.kick(self.vel, self.acc, self.kind, half)
-        if self.body is not None:
+        if self.body is not None:  # the body's motion over the step (it reads no water velocity)
             self.body.begin_step(self.t, dt)
         b = self._kin
-        integrator.drift(self.pos, self.vel, self.kind, self.pid, dt, b.b0, b.pd, b.pv)
+        integrator.kick_drift(self.pos, self.vel, self.acc, self.kind, self.pid, half, dt, b.b0, b.pd, b.pv)
         if self._sym:
             integrator.reflect_z(self.pos, self.vel, self.kind, self._sym, self._mirror[1])
         self.t += dt
         self.step_count += 1
-        self._sort()
+        self._refresh()
         if self.scheme.shifting:
             self._apply_shifting(dt)
         self._continuity()  # 2D: also records the neighbour list of the momentum pass
@@ -610,6 +633,8 @@ class Simulation:
         out["scalars"] = np.array([self.t, float(self.step_count), self.dt_next, self.dt_min, self.dt_max])
         body = self.body.state() if self.body is not None else np.zeros(3 * self.dim)
         out["body"] = np.concatenate([body, self.force])
+        if self.skin is not None:  # where the candidates were found: a restored run finds the same ones
+            out.update({f"{a}_ref": take(self.skin.ref[k]) for k, a in enumerate(_AXES[:self.dim])})
         return out
 
     def _named_rows(self) -> list[tuple[str, np.ndarray]]:
@@ -638,8 +663,18 @@ class Simulation:
         if sim.body is not None:
             sim.body.restore(b[:-d])
         sim.force[:] = b[-d:]
-        # rebuild the derived fields (cell list, pressures) of the restored order exactly as a step would
-        sim.cells.build(sim.pos)
+        # rebuild the derived fields (cell list, candidates, pressures) of the restored order exactly as a step
+        # would: with a skin, from the positions of the last rebuild (the state is in their cell order), or from
+        # these when the checkpoint has none (a run made without the skin)
+        q = sim.skin
+        if q is not None and all(f"{a}_ref" in arrays for a in _AXES[:d]):
+            ref = np.array([arrays[f"{a}_ref"] for a in _AXES[:d]], dtype=np.float64)
+            sim.cells.build(ref)
+            q.rebuild(ref, sim.kind, sim.cells)
+        else:
+            sim.cells.build(sim.pos)
+            if q is not None:
+                q.rebuild(sim.pos, sim.kind, sim.cells)
         sim._build_pairs()
         sim._pressures()
         return sim
