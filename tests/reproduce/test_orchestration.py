@@ -162,9 +162,12 @@ def test_setup_lists_what_differs_between_the_runs_and_the_gravity_of_their_case
         assert f"{C0_CHECK.split('=')[1]} ({len(checks)})" in rows[0] and all(s.dirname in rows[0] for s in checks)
     else:
         assert not rows
-    n_big = sum(s.domain == quick.big_domain for s in specs)
     row = next(ln for ln in lines if ln.startswith("| domain |"))
-    assert f"({len(specs) - n_big} runs)" in row and f"({n_big} runs)" in row, row
+    domains = Counter(s.domain for s in specs)  # the shallow angles' and the others', each with its check
+    assert len(domains) == (4 if quick.shallow_below else 2)
+    for dom, k in domains.items():
+        depth = float(dict(o.split("=") for o in dom)["water.depth"])
+        assert f"water.depth = {depth:g} m, tank.clearance = {depth:g} ({k} runs)" in row, row
     assert "| numerics.dx |" not in text  # every run of this study has the same spacing
     assert "Gravity is off" not in text and "only the body angle" not in text
 

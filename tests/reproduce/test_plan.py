@@ -15,6 +15,8 @@ from ditchsim.reproduce.plan import (
     LARGER_WATER,
     MODES,
     OPEN_WATER,
+    SHALLOW_LARGER_WATER,
+    SHALLOW_WATER,
     TABLE2,
     bias_specs,
     c0_check_spec,
@@ -93,25 +95,45 @@ def _water(overrides: tuple[str, ...]) -> tuple[float, float]:
     return float(d["water.depth"]), float(d["tank.clearance"])
 
 
-def test_modes_run_in_open_water_and_check_it_in_a_domain_twice_as_deep():
-    assert MODES["quick"].domain == OPEN_WATER and MODES["quick"].big_domain == LARGER_WATER
+def _entry_angle(case) -> float | None:
+    """The angle of a vertical entry of a plate or wedge (the shallow domain's criterion), None otherwise."""
+    if case.motion.kind != "prescribed" or float(case.motion.vx) != 0.0 or case.body.shape not in ("plate",
+                                                                                                    "wedge"):
+        return None
+    return float(case.body.alpha_deg if case.body.shape == "plate" else case.body.deadrise_deg)
+
+
+def test_modes_run_in_open_water_and_check_it_in_a_larger_domain():
+    q = MODES["quick"]
+    assert q.domain == OPEN_WATER and q.big_domain == LARGER_WATER
+    assert q.shallow_below == 30.0 and (q.shallow_domain, q.shallow_big_domain) == (SHALLOW_WATER,
+                                                                                    SHALLOW_LARGER_WATER)
     for m in MODES.values():
-        depth, clear = _water(m.domain)
-        big_depth, big_clear = _water(m.big_domain)
-        assert big_depth > depth and big_clear > clear
-        assert (m.domain_tag, m.big_tag) == (f"D{depth:g}", f"D{big_depth:g}")
-        big_runs = {s.dirname for s in bias_specs(m) if s.domain == m.big_domain}
+        pairs = [(m.domain, m.domain_tag, m.big_domain, m.big_tag)]
+        if m.shallow_below:
+            pairs.append((m.shallow_domain, m.shallow_tag, m.shallow_big_domain, m.shallow_big_tag))
+            assert _water(m.shallow_domain)[0] > _water(m.domain)[0]
+        for dom, tag, big, big_tag in pairs:
+            (depth, clear), (big_depth, big_clear) = _water(dom), _water(big)
+            assert big_depth > depth and big_clear > clear
+            assert (tag, big_tag) == (f"D{depth:g}", f"D{big_depth:g}")
+            for h in m.ladder:  # the spacing divides the depths (the lattices of the two domains agree)
+                assert abs(depth / h - round(depth / h)) < 1e-9 and abs(big_depth / h - round(big_depth / h)) < 1e-9
+        big_runs = {s.dirname for s in bias_specs(m) if s.domain in (m.big_domain, m.shallow_big_domain)}
         for n in study_names():
             if n == "fsi":  # the coupled cases run in their own bundled tanks (the gate's is the experiment's)
                 continue
             if n == "c3d":  # 3D over 2D in the same tank section: a ratio, not a force against theory; open
                 continue   # water in 3D would cost ~20 times the particles (its confinement is not measured)
             for s in runs_for(n, m):
-                assert (s.domain, s.domain_tag) in ((m.domain, m.domain_tag), (m.big_domain, m.big_tag)), s
-                assert f"_{s.domain_tag}_dx" in s.dirname
                 case = load_case(s.case, list(s.all_overrides))
+                angle = _entry_angle(case)
+                shallow = angle is not None and angle < m.shallow_below
+                dom, tag, big, big_tag = pairs[1] if shallow else pairs[0]
+                assert (s.domain, s.domain_tag) in ((dom, tag), (big, big_tag)), s
+                assert f"_{s.domain_tag}_dx" in s.dirname
                 assert (case.water.depth, case.tank.clearance) == _water(s.domain), s.dirname
-                if s.domain == m.big_domain:  # the larger domain is the confinement check's only
+                if s.domain == big:  # the larger domain is the confinement check's only
                     assert s.dirname in big_runs and n in ("calpha", "resolution"), (n, s.dirname)
 
 
@@ -162,7 +184,8 @@ def test_the_ladder_refines_the_modes_ladder_cases():
                 assert keys == [k for k in LADDER_CASES if k in m.ladder_cases], (m.name, h)
             specs = ladder_specs(m, h)
             assert specs == [LADDER_CASES[k][1](m, h) for k in keys]
-            assert all(s.dx == h and s.domain == m.domain for s in specs)
+            assert all(s.dx == h and s.domain == m.domain_of(15.0 if s.key == "plate_a15" else None)[0]
+                       for s in specs)
         runs = runs_for("resolution", m)
         ladder = [s for h in m.ladder for s in ladder_specs(m, h)]
         assert runs[:len(ladder)] == ladder

@@ -29,17 +29,39 @@ class Mode:
     ladder_cases: tuple[str, ...] = ()  # keys of LADDER_CASES refined down the ladder (all when empty)
     dx_given: bool = False  # dx came from `reproduce --dx`: the 3D study's runs take it too
     c0_pair: bool = True  # the bias checks include the sound-speed pair (2 x c0)
+    # the vertical entries of plates and wedges at angles below shallow_below [deg] run in this domain (and
+    # check it in shallow_big): their c0, faster, brings the echo back sooner (none when empty)
+    shallow_below: float = 0.0
+    shallow_domain: tuple[str, ...] = ()
+    shallow_tag: str = ""
+    shallow_big_domain: tuple[str, ...] = ()
+    shallow_big_tag: str = ""
+
+    def domain_of(self, angle: float | None = None, big: bool = False) -> tuple[tuple[str, ...], str]:
+        """(overrides, tag) of the domain of a run: a vertical entry of a plate or wedge at ``angle`` [deg]
+        (None: any other run), in the confinement check's larger domain when ``big``."""
+        if angle is not None and angle < self.shallow_below:
+            return (self.shallow_big_domain, self.shallow_big_tag) if big else (self.shallow_domain,
+                                                                                 self.shallow_tag)
+        return (self.big_domain, self.big_tag) if big else (self.domain, self.domain_tag)
 
 
 #: open water. A weakly-compressible body feels a wall only once the wall's echo returns: after
 #: 2 D / c0 for a wall at D. With 1.5 m of water below and beside the body, no echo reaches the 30-60 deg
-#: plates and the 30-45 deg wedges before their fit windows end (c0 <= 272 m/s); the smaller angles and
-#: the travelling plates hear them late in their windows. The confinement check measures what that costs
-#: against a domain twice as large, on the 15 deg plate (the vertical entry with the fastest c0 that the
-#: reproduction fits), the 30 deg wedge and plate and the travelling 55/20 m/s plate.
+#: plates and the 30-45 deg wedges before their fit windows end (c0 <= 272 m/s); the travelling plates hear
+#: them late in their windows. The confinement check measures what that costs against a domain twice as large,
+#: on the 15 deg plate (the vertical entry with the fastest c0 that the reproduction fits), the 30 deg wedge
+#: and plate and the travelling 55/20 m/s plate.
 OPEN_WATER = ("water.depth=1.5", "tank.clearance=1.5")
 #: the larger domain of the confinement check
 LARGER_WATER = ("water.depth=3.0", "tank.clearance=3.0")
+#: the vertical entries below 30 deg: their c0 follows the spray root's speed, 10 x (pi/2) V cot(alpha) (431, 586
+#: and 891 m/s at 20, 15 and 10 deg and 10 m/s), so that at 1.5 m the echo returns at 7.0, 5.1 and 3.4 ms, inside
+#: their fit windows (which end at depths of 0.100, 0.079 and 0.053 m: 10.0, 7.9 and 5.3 ms). At 2.4 m it returns
+#: at 11.1, 8.2 and 5.4 ms, after them (the 15 deg plate's domain bias was 2.7 +- 0.8 % at 1.5 m against 3 m,
+#: dx = 0.015 m, 2026-12-21). 2.4 m is 160 quick spacings
+SHALLOW_WATER = ("water.depth=2.4", "tank.clearance=2.4")
+SHALLOW_LARGER_WATER = ("water.depth=4.8", "tank.clearance=4.8")
 #: the full mode's domain (finer dx, the same physics: a domain that also keeps the echoes of the 10-20
 #: deg plates out of their windows) and its check
 FULL_WATER = ("water.depth=2.5", "tank.clearance=2.5")
@@ -58,7 +80,9 @@ MODES = {
     # one pair's change scatters by 15-30 % (+31.7 +- 23.3 % at this dx), so its verdicts count the rule's
     # bias measured on seeds (ditchsim.reproduce.c0_bias) and the pair would only cost a minute.
     "quick": Mode("quick", 0.015, (0.015, 0.0075), (10.0, 15.0, 20.0, 30.0, 45.0, 60.0),
-                  OPEN_WATER, "D1.5", LARGER_WATER, "D3", ("plate30", "wedge30"), c0_pair=False),
+                  OPEN_WATER, "D1.5", LARGER_WATER, "D3", ("plate30", "wedge30"), c0_pair=False,
+                  shallow_below=30.0, shallow_domain=SHALLOW_WATER, shallow_tag="D2.4",
+                  shallow_big_domain=SHALLOW_LARGER_WATER, shallow_big_tag="D4.8"),
     "full": Mode("full", 0.005, (0.01, 0.005, 0.0025),
                  (10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 50.0, 60.0), FULL_WATER, "D2.5",
                  FULL_LARGER_WATER, "D4"),
@@ -132,9 +156,9 @@ def _plate_overrides(mode: Mode) -> tuple[str, ...]:
     return plate_overrides_at(max(mode.ladder))
 
 
-def _domain(mode: Mode, big: bool) -> dict:
-    return ({"domain": mode.big_domain, "domain_tag": mode.big_tag} if big else
-            {"domain": mode.domain, "domain_tag": mode.domain_tag})
+def _domain(mode: Mode, big: bool, angle: float | None = None) -> dict:
+    domain, tag = mode.domain_of(angle, big)
+    return {"domain": domain, "domain_tag": tag}
 
 
 def plate_spec(alpha: float, mode: Mode, dx: float | None = None, big: bool = False) -> RunSpec:
@@ -142,8 +166,9 @@ def plate_spec(alpha: float, mode: Mode, dx: float | None = None, big: bool = Fa
     h = mode.dx if dx is None else dx
     thick = _plate_overrides(mode)
     if alpha in _BUNDLED_PLATES:
-        return RunSpec(f"plate_a{alpha:g}", _BUNDLED_PLATES[alpha], thick, h, **_domain(mode, big))
-    return RunSpec(f"plate_a{alpha:g}", "plate30", (f"body.alpha_deg={alpha:g}", *thick), h, **_domain(mode, big))
+        return RunSpec(f"plate_a{alpha:g}", _BUNDLED_PLATES[alpha], thick, h, **_domain(mode, big, alpha))
+    return RunSpec(f"plate_a{alpha:g}", "plate30", (f"body.alpha_deg={alpha:g}", *thick), h,
+                   **_domain(mode, big, alpha))
 
 
 #: half width [m] of the wedges other than the bundled 30 deg one (0.3 m): tall enough for the 0.1 m run,
@@ -155,7 +180,8 @@ def wedge_spec(deadrise: float, mode: Mode, dx: float | None = None, big: bool =
     """Vertical 10 m/s entry of a wedge of ``deadrise`` degrees."""
     over = () if deadrise == 30.0 else (f"body.deadrise_deg={deadrise:g}",
                                         f"body.half_width={_WEDGE_HALF_WIDTH.get(deadrise, 0.3):g}")
-    return RunSpec(f"wedge_a{deadrise:g}", "wedge30", over, mode.dx if dx is None else dx, **_domain(mode, big))
+    return RunSpec(f"wedge_a{deadrise:g}", "wedge30", over, mode.dx if dx is None else dx,
+                   **_domain(mode, big, deadrise))
 
 
 def _rule_c0_factor() -> float:

@@ -94,7 +94,7 @@ def _bias_lines(ctx: Context, b: Biases, what: str, applied: str, rule: SeededBi
         pair = (f"; in the sound-speed check (run `{b.runs[2].dirname}`: {b.c0_change}) {b.double_c0:.3f} "
                 f"(sound-speed change {_upct(abs(b.c0))} +- {_upct(b.c0_se)})" if ran else
                 "; this mode runs no sound-speed pair")
-        return [f"Biases, measured on {what}: in the larger domain ({', '.join(ctx.mode.big_domain)}, run "
+        return [f"Biases, measured on {what}: in the larger domain ({', '.join(b.runs[1].domain)}, run "
                 f"`{b.runs[1].dirname}`) the value is {b.larger_domain:.3f} against {b.here:.3f} (domain bias "
                 f"{_upct(abs(b.domain))} +- {_upct(b.domain_se)}){pair}. {applied}{hidden} The budget counts each "
                 f"bias as sqrt(bias^2 + standard error^2).{_rule_line(rule, ran)}", ""]

@@ -123,11 +123,14 @@ def analyse(ctx: Context, sec: Section) -> None:
                 f"{_upct(abs(worst))}; the studies above run at dx = {m.dx:g} m.", "")
     sec.add(f"![resolution]({ctx.rel(fig)})", "")
     a_b, bias = plate_biases(ctx)
-    plate_here = ctx.optional(plate_spec(a_b, m))
-    plate_big = ctx.optional(plate_spec(a_b, m, big=True))
+    here_spec, big_spec = plate_spec(a_b, m), plate_spec(a_b, m, big=True)
+    plate_here, plate_big = ctx.optional(here_spec), ctx.optional(big_spec)
+    shallow = (f" The vertical entries below {m.shallow_below:g} deg run in {', '.join(m.shallow_domain)} and "
+               f"check it in {', '.join(m.shallow_big_domain)}; the others in {', '.join(m.domain)} and "
+               f"{', '.join(m.big_domain)}." if m.shallow_below > 0.0 else "")
     sec.add(f"**Confinement.** The same bodies in a larger domain, both at dx = {m.dx:g} m. Domain of the "
-            f"studies above: {_domain_text(plate_here, m.domain)}; larger domain: "
-            f"{_domain_text(plate_big, m.big_domain)} (for the {a_b:g} deg plate).", "")
+            f"studies above: {_domain_text(plate_here, here_spec.domain)}; larger domain: "
+            f"{_domain_text(plate_big, big_spec.domain)} (for the {a_b:g} deg plate).{shallow}", "")
     sec.add("'change' +- its standard error, from the difference of the two runs' forces (noise they share "
             "cancels, noise they do not adds up); 'resolved': "
             f"the change exceeds {VERDICT_K:g} standard errors.", "")
