@@ -239,6 +239,11 @@ def test_case_hash_ignores_run_section_only():
     assert off == case_hash(load_case("wedge30", ["numerics.neighbour_list=false", "numerics.neighbour_skin=0.5"]))
     assert base.numerics.neighbour_skin > 0.0 and case_hash(base) != off
     assert case_hash(base) != case_hash(load_case("wedge30", ["numerics.neighbour_skin=0.5"]))
+    # 3D has no list and no skin: its hash is the one it had before the skin existed
+    three = ["case.dimension=3", "body.span=0.1"]
+    hashes = {case_hash(load_case("plate30", [*three, *skin])) for skin in ([], ["numerics.neighbour_skin=0"],
+                                                                             ["numerics.neighbour_skin=0.5"])}
+    assert len(hashes) == 1
 
 
 def test_reference_lists_every_key_with_its_range():

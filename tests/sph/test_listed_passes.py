@@ -126,10 +126,12 @@ def _sorted_pairs(q, i):
 
 
 def _walked_list(sim):
-    """The list the cell walk finds on the simulation's current positions, sorted afresh on cells of side h:
-    (the permutation of that sort, the list in its order)."""
+    """The list the cell walk finds on the simulation's current positions, sorted afresh on cells of side 1.01 h:
+    (the permutation of that sort, the list in its order). Cells of side h exactly can lose a lattice pair at
+    2h less a rounding error (r/2h = 1 - 4e-16 was seen, with F ~ 1e-48 of its scale): the cell of the one
+    particle rounds down to 3 cells away. The 1 % margin keeps such a pair within reach."""
     s, n = sim.scheme, len(sim.rho)
-    grid = neighbours.CellGrid.covering(*sim.layout.domain, s.h)
+    grid = neighbours.CellGrid.covering(*sim.layout.domain, 1.01 * s.h)
     cl = neighbours.CellList(grid, n)
     order = cl.build(sim.pos).copy()
     pos = np.ascontiguousarray(sim.pos[:, order])
@@ -151,31 +153,88 @@ def test_with_the_skin_the_list_holds_the_walks_neighbours_and_F_at_every_step()
     s, q = sim.scheme, sim.pairs
     assert sim.skin is not None and sim.grid.size == pytest.approx(1.15 * s.h)
     n = len(sim.rho)
-    steps, kept = 40, 0
+    for _ in range(60):  # into the water: the body's particles and the probes have fluid neighbours
+        sim.step()
+    assert np.abs(sim.force).max() > 0.0
+    start = sim.skin.rebuilds
+    steps, kept, wet_checks, excluded = 40, 0, 0, 0
     for step in range(steps):
         before = sim.skin.rebuilds
         sim.step()
-        kept += sim.skin.rebuilds == before
+        if sim.skin.rebuilds == before:  # the cells are an earlier step's: a probe still finds every particle
+            kept += 1
+            if kept % 4 == 1:
+                wet_checks += _check_probes(sim)
         order, rec = _walked_list(sim)
         back = np.empty(n, dtype=np.int64)
         back[order] = np.arange(n)  # sorted slot of each particle
         for i in range(step % 5, n, 5):
             nb, f = _sorted_pairs(q, i)
+            # spray excluded in this step, after the list was recorded: the listed passes skip it (the test
+            # below), as the walk after the exclusion does not find it
+            live = sim.kind[nb] < 3
+            excluded += int(np.count_nonzero(~live))
+            nb, f = nb[live], f[live]
             k = back[i]
             nb_walk = order[rec.nbr[k, :rec.count[k]]]
             srt = np.argsort(nb_walk, kind="stable")
             np.testing.assert_array_equal(nb, nb_walk[srt])
             np.testing.assert_array_equal(f, rec.nbf[k, :rec.count[k]][srt])
     # the list was kept over most steps and rebuilt when the particles had moved
-    assert sim.skin.rebuilds >= 2 and kept >= steps // 2
-    # a probe's Shepard sum over the last rebuild's cells equals the brute-force one
+    assert sim.skin.rebuilds - start >= 1 and kept >= steps // 2 and wet_checks >= 2
+
+
+def _check_probes(sim) -> bool:
+    """The probes' Shepard sums over the simulation's cells equal the brute-force ones; whether any was wet."""
+    h = sim.scheme.h
     pts = sim.probe_points()
     got = sim.probe_pressures()
     wet = sim.kind == 0
     for p, v in zip(pts, got, strict=True):
         r = np.hypot(sim.x[wet] - p[0], sim.y[wet] - p[1])
-        w = kernel_values(r, s.h) * (r < 2.0 * s.h)
+        w = kernel_values(r, h) * (r < 2.0 * h)
         assert v == pytest.approx(np.sum(w * sim.p[wet]) / np.sum(w) if w.sum() > 0 else 0.0, rel=1e-12, abs=1e-9)
+    return bool(np.abs(got).max() > 0.0)
+
+
+def test_a_particle_excluded_after_the_list_was_recorded_drops_out_of_the_listed_passes():
+    """exclude_spray runs between the continuity pass, which records the list, and the wall-pressure and momentum
+    passes, which read it: a particle it parks far away must drop out of them as it drops out of the cell walk
+    (by its distance), bit for bit, not enter them with its recorded F and its new, huge distance."""
+    sim = Simulation.from_case(load_case("plate30", ["numerics.dx=0.01", "numerics.neighbour_skin=0"]))
+    for _ in range(40):
+        sim.step()
+    s, g, c, q = sim.scheme, sim.grid, sim.cells, sim.pairs
+    sim._continuity()  # records the list of the present positions
+    # a fluid particle beside the body, in a wall particle's and a fluid particle's rows: excluded now
+    body = np.flatnonzero(sim.kind == 2)
+    near = [j for j in np.flatnonzero(sim.kind == 0)
+            if np.min(np.hypot(sim.x[body] - sim.x[j], sim.y[body] - sim.y[j])) < 1.5 * s.h]
+    j = int(near[0])
+    listed_by = [i for i in range(len(sim.rho)) if j in q.nbr[i, :q.count[i]]]
+    assert any(sim.kind[i] == 2 for i in listed_by) and any(sim.kind[i] == 0 for i in listed_by)
+    sim.kind[j] = 3
+    sim.pos[:, j] = sim._park
+    sim.vel[:, j] = 0.0
+    p_list, rho_list = sim.p.copy(), sim.rho.copy()
+    sim._momentum()  # the listed wall pressure and momentum
+    acc_list, mu_list = sim.acc.copy(), sim.mu.copy()
+    p_list, rho_list = sim.p.copy(), sim.rho.copy()
+    mirror = (0, 0.0, 0, 0)
+    b = sim._kin
+    pf = s.p_floor if s.p_floor is not None else 0.0
+    p_walk, rho_walk = sim.p.copy(), sim.rho.copy()
+    boundary.wall_pressure(2)(sim.pos, rho_walk, p_walk, sim.kind, sim.pid, c.cell_sorted, c.cell_start, g.ncx,
+                              g.ncy, g.ncz, s.h, s.kid, s.rho0, s.b, s.gravity, b.b0, b.pa, pf,
+                              s.p_floor is not None, *mirror)
+    np.testing.assert_array_equal(p_list, p_walk)
+    np.testing.assert_array_equal(rho_list, rho_walk)
+    acc_walk, mu_walk = np.empty_like(sim.acc), np.empty_like(sim.mu)
+    equations.rates(2)[1](sim.pos, sim.vel, rho_walk, p_walk, sim.kind, c.cell_sorted, c.cell_start, g.ncx, g.ncy,
+                          g.ncz, s.h, s.kid, s.mass, s.c0, s.alpha, s.alpha_wall, s.gravity, acc_walk, mu_walk,
+                          *mirror)
+    np.testing.assert_array_equal(acc_list, acc_walk)
+    np.testing.assert_array_equal(mu_list, mu_walk)
 
 
 def test_a_run_with_the_skin_differs_from_one_without_by_rounding_alone():

@@ -70,7 +70,8 @@ def _pair_list(pts, kind, h, cap=None, skin=0.0, moved=None):
         q.grow(cap / q.PAIR_MARGIN)
     cand = (np.zeros((0, 1), dtype=np.int32), np.zeros(0, dtype=np.int32))
     if s > 0.0:
-        sk = SkinList(len(pts), 2, h, s, 1.5)
+        sk = SkinList(len(pts), 2, h, skin, 1.5)
+        assert sk.skin == s
         if cap is not None:
             sk.grow(cap / sk.PAIR_MARGIN)
         sk.rebuild(pos, kind, cl)
@@ -147,7 +148,7 @@ def test_pair_list_grows_for_a_particle_with_more_neighbours_than_its_rows_with_
     pts = np.array([(a, b) for a in g for b in g])
     kind = np.zeros(len(pts), dtype=np.int8)
     pos, kind, q = _pair_list(pts, kind, h, cap=8, skin=skin)
-    assert q.cap >= q.count.max() > 8
+    assert q.cap >= q.count.max() > 8  # the neighbour list's rows grew (and the candidates' before them)
     for i in range(0, len(pts), 37):
         near, _ = _brute_pairs(pos, kind, i, h)
         assert set(q.nbr[i, :q.count[i]].tolist()) == set(np.flatnonzero(near).tolist())
@@ -156,8 +157,10 @@ def test_pair_list_grows_for_a_particle_with_more_neighbours_than_its_rows_with_
 def test_a_particle_moved_by_half_the_skin_or_a_nan_calls_for_a_rebuild():
     from ditchsim.sph.neighbours import SkinList
 
-    h, skin = 0.06, 0.018
-    sk = SkinList(3, 2, h, skin, 1.5)
+    h = 0.06
+    sk = SkinList(3, 2, h, 0.3, 1.5)
+    skin = sk.skin
+    assert skin == 0.3 * h
     pos = np.zeros((2, 3))
     sk.ref[:] = pos
     assert sk.holds(pos)

@@ -337,7 +337,7 @@ def dump_case(case: Case) -> str:
 def case_hash(case: Case) -> str:
     """SHA-256 of everything that defines the physics (all but [run], the description and
     ``numerics.neighbour_list``, which changes the cost and not the numbers: tests/sph/test_listed_passes.py; its
-    ``neighbour_skin`` changes the rounding and counts when the list is on and the skin not 0).
+    ``neighbour_skin`` changes the rounding and counts in 2D when the list is on and the skin not 0).
 
     A checkpoint stores it; a resume with a different physical case is refused, while the stop criterion
     and the outputs may change between the run and its resume. A run made before a key that does not change
@@ -348,8 +348,9 @@ def case_hash(case: Case) -> str:
     data["case"].pop("description", None)
     data["case"].pop("name", None)
     num = data["numerics"]
-    # the skin changes the rounding (the order of the sums), and only with the list; without it the hash is the
-    # one of a run made before the skin existed
-    if not (num.pop("neighbour_list", True) and num.get("neighbour_skin", 0.0) > 0.0):
+    # the skin changes the rounding (the order of the sums), and only with the 2D list; without it (and in 3D)
+    # the hash is the one of a run made before the skin existed
+    listed = num.pop("neighbour_list", True) and int(data["case"].get("dimension", 2)) == 2
+    if not (listed and num.get("neighbour_skin", 0.0) > 0.0):
         num.pop("neighbour_skin", None)
     return hashlib.sha256(tomli_w.dumps(data).encode()).hexdigest()

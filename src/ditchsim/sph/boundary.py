@@ -144,6 +144,8 @@ def extrapolate_wall_pressure_listed(pos, rho, p, kind, pid, nbr, count, h, kid,
         srz = 0.0
         for k in range(count[i]):
             j = nbr[i, k]
+            if kind[j] >= 3:  # excluded since the list was recorded (exclude_spray, this step): parked far away
+                continue
             dx = xi - x[j]
             dy = yi - y[j]
             sw, spw, srx, sry, srz = wall_pair(sw, spw, srx, sry, srz, j, dx, dy, 0.0, dx * dx + dy * dy, p, rho,

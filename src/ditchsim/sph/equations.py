@@ -339,6 +339,8 @@ def listed_momentum_rate(pos, vel, rho, p, kind, nbr, nbf, count, h, mass, c0, a
         mumax = 0.0
         for k in range(count[i]):  # a body particle's list holds its fluid neighbours only
             j = nbr[i, k]
+            if kind[j] >= 3:  # excluded since the list was recorded (exclude_spray, this step): parked far away
+                continue
             dx = xi - x[j]
             dy = yi - y[j]
             sx, sy, sz, mumax = momentum_pair(sx, sy, sz, mumax, j, nbf[i, k], dx, dy, 0.0, dx * dx + dy * dy,

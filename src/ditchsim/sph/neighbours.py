@@ -333,14 +333,14 @@ class SkinList:
     INITIAL = PairList.INITIAL
     PAIR_MARGIN = PairList.PAIR_MARGIN
 
-    def __init__(self, n: int, dim: int, h: float, skin: float, h_over_dx: float):
+    def __init__(self, n: int, dim: int, h: float, skin_over_h: float, h_over_dx: float):
         self.n = n
-        self.skin = skin
-        self.radius2 = (2.0 * h + skin) ** 2
+        self.skin = skin_over_h * h
+        self.radius2 = (2.0 * h + self.skin) ** 2
         self.count = np.zeros(n, dtype=np.int32)
         self.ref = np.zeros((dim, n))
         self.rebuilds = 0
-        self._alloc(self.initial_capacity(h_over_dx, skin / h))
+        self._alloc(self.initial_capacity(h_over_dx, skin_over_h))  # as layout.pair_list_bytes counts it
 
     @classmethod
     def initial_capacity(cls, h_over_dx: float, skin_over_h: float) -> int:

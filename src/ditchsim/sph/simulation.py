@@ -240,7 +240,8 @@ class Simulation:
         # kept across steps (neighbours.SkinList) when there is a skin; 3D walks the cells
         h_dx = float(case.numerics.h_over_dx)
         self.pairs = neighbours.PairList(n, h_dx) if use_list else None
-        self.skin = neighbours.SkinList(n, dim, scheme.h, skin, h_dx) if skin > 0.0 else None
+        self.skin = (neighbours.SkinList(n, dim, scheme.h, float(case.numerics.neighbour_skin), h_dx)
+                     if skin > 0.0 else None)
         if self.pairs is not None:
             self._continuity_listed, self._momentum_listed = equations.listed_rates(self.skin is not None)
         self._no_candidates = (np.zeros((0, 1), dtype=np.int32), np.zeros(0, dtype=np.int32))  # without the skin
