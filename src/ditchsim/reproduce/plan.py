@@ -57,11 +57,12 @@ OPEN_WATER = ("water.depth=1.5", "tank.clearance=1.5")
 LARGER_WATER = ("water.depth=3.0", "tank.clearance=3.0")
 #: the vertical entries below 30 deg: their c0 follows the spray root's speed, 10 x (pi/2) V cot(alpha) (431, 586
 #: and 891 m/s at 20, 15 and 10 deg and 10 m/s), so that at 1.5 m the echo returns at 7.0, 5.1 and 3.4 ms, inside
-#: their fit windows (which end at depths of 0.100, 0.079 and 0.053 m: 10.0, 7.9 and 5.3 ms). At 2.4 m it returns
-#: at 11.1, 8.2 and 5.4 ms, after them (the 15 deg plate's domain bias was 2.7 +- 0.8 % at 1.5 m against 3 m,
-#: dx = 0.015 m, 2026-12-21). 2.4 m is 160 quick spacings
-SHALLOW_WATER = ("water.depth=2.4", "tank.clearance=2.4")
-SHALLOW_LARGER_WATER = ("water.depth=4.8", "tank.clearance=4.8")
+#: their fit windows (which end at depths of 0.100, 0.079 and 0.053 m: 10.0, 7.9 and 5.3 ms). At 2.55 m it
+#: returns at 11.8, 8.7 and 5.7 ms, after them with 0.4 ms to spare at 10 deg (2.4 m would leave 0.1 ms, less
+#: the 2h the wall's dummies stand off it); the 15 deg plate's domain bias was 2.7 +- 0.8 % at 1.5 m against 3 m
+#: (dx = 0.015 m, 2026-12-21). 2.55 m is 170 quick spacings
+SHALLOW_WATER = ("water.depth=2.55", "tank.clearance=2.55")
+SHALLOW_LARGER_WATER = ("water.depth=5.1", "tank.clearance=5.1")
 #: the full mode's domain (finer dx, the same physics: a domain that also keeps the echoes of the 10-20
 #: deg plates out of their windows) and its check
 FULL_WATER = ("water.depth=2.5", "tank.clearance=2.5")
@@ -73,7 +74,7 @@ BIAS_ANGLES = (15.0, 30.0)
 MODES = {
     # quick: the spacing whose runs of the 2D studies take about 15 minutes on 2 cores in open water. Their cost
     # goes as dx^-3: at dx = 0.01 m they took 92 min on a shared machine, at 0.015 m 15 min (916 s) on a quiet one,
-    # and 19 min (1,154 s) with the larger domains of the angles below 30 deg (shallow_below).
+    # and about 19 min with the larger domains of the angles below 30 deg (shallow_below).
     # It divides the water depths, the chord and the plates' thickness (a spacing that does not, 0.016 m, set
     # the two domains' lattices apart, so that their noise no longer cancels in the confinement check: 8.2
     # +- 8.4 % against 0.0 +- 0.0 %). It refines only the two cheapest ladder cases (the 30 deg plate and
@@ -82,8 +83,8 @@ MODES = {
     # bias measured on seeds (ditchsim.reproduce.c0_bias) and the pair would only cost a minute.
     "quick": Mode("quick", 0.015, (0.015, 0.0075), (10.0, 15.0, 20.0, 30.0, 45.0, 60.0),
                   OPEN_WATER, "D1.5", LARGER_WATER, "D3", ("plate30", "wedge30"), c0_pair=False,
-                  shallow_below=30.0, shallow_domain=SHALLOW_WATER, shallow_tag="D2.4",
-                  shallow_big_domain=SHALLOW_LARGER_WATER, shallow_big_tag="D4.8"),
+                  shallow_below=30.0, shallow_domain=SHALLOW_WATER, shallow_tag="D2.55",
+                  shallow_big_domain=SHALLOW_LARGER_WATER, shallow_big_tag="D5.1"),
     "full": Mode("full", 0.005, (0.01, 0.005, 0.0025),
                  (10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 50.0, 60.0), FULL_WATER, "D2.5",
                  FULL_LARGER_WATER, "D4"),
