@@ -18,13 +18,28 @@ from ditchsim.sph.kernels import kernel_gradient_factors, kernel_values
 from ditchsim.sph.simulation import Simulation
 
 
+def _walked_passes(sim):
+    """(p, rho, acc, mu) of the cell walk's wall-pressure and momentum passes (boundary.wall_pressure(2),
+    equations.rates(2)) from the simulation's present state (its pressures as they stand, its fluid's)."""
+    s, g, c, b = sim.scheme, sim.grid, sim.cells, sim._kin
+    mirror = (0, 0.0, 0, 0)
+    pf = s.p_floor if s.p_floor is not None else 0.0
+    p, rho = sim.p.copy(), sim.rho.copy()
+    boundary.wall_pressure(2)(sim.pos, rho, p, sim.kind, sim.pid, c.cell_sorted, c.cell_start, g.ncx, g.ncy, g.ncz,
+                              s.h, s.kid, s.rho0, s.b, s.gravity, b.b0, b.pa, pf, s.p_floor is not None, *mirror)
+    acc, mu = np.empty_like(sim.acc), np.empty_like(sim.mu)
+    equations.rates(2)[1](sim.pos, sim.vel, rho, p, sim.kind, c.cell_sorted, c.cell_start, g.ncx, g.ncy, g.ncz, s.h,
+                          s.kid, s.mass, s.c0, s.alpha, s.alpha_wall, s.gravity, acc, mu, *mirror)
+    return p, rho, acc, mu
+
+
 def test_listed_passes_equal_the_cell_walk_bit_for_bit():
     sim = Simulation.from_case(load_case("plate30", ["numerics.dx=0.01", "numerics.neighbour_skin=0"]))
     for _ in range(40):
         sim.step()
     s, g, c, q = sim.scheme, sim.grid, sim.cells, sim.pairs
     assert q is not None and (sim.kind == 2).any() and (sim.kind == 1).any()
-    cont_walk, mom_walk = equations.rates(2)
+    cont_walk = equations.rates(2)[0]
     cont_list, mom_list = equations.listed_rates()
     mirror = (0, 0.0, 0, 0)
 
@@ -59,10 +74,7 @@ def test_listed_passes_equal_the_cell_walk_bit_for_bit():
 
     b = sim._kin
     pf = s.p_floor if s.p_floor is not None else 0.0
-    p_walk, rho_walk = sim.p.copy(), sim.rho.copy()
-    boundary.wall_pressure(2)(sim.pos, rho_walk, p_walk, sim.kind, sim.pid, c.cell_sorted, c.cell_start, g.ncx,
-                              g.ncy, g.ncz, s.h, s.kid, s.rho0, s.b, s.gravity, b.b0, b.pa, pf,
-                              s.p_floor is not None, *mirror)
+    p_walk, rho_walk, acc_walk, mu_walk = _walked_passes(sim)
     p_list, rho_list = sim.p.copy(), sim.rho.copy()
     boundary.extrapolate_wall_pressure_listed(sim.pos, rho_list, p_list, sim.kind, sim.pid, rec.nbr, rec.count,
                                               s.h, s.kid, s.rho0, s.b, s.gravity, b.b0, b.pa, pf,
@@ -71,9 +83,6 @@ def test_listed_passes_equal_the_cell_walk_bit_for_bit():
     np.testing.assert_array_equal(rho_list, rho_walk)
     assert np.abs(p_walk[sim.kind == 2]).max() > 0.0
 
-    acc_walk, mu_walk = np.empty_like(sim.acc), np.empty_like(sim.mu)
-    mom_walk(sim.pos, sim.vel, rho_walk, p_walk, sim.kind, c.cell_sorted, c.cell_start, g.ncx, g.ncy, g.ncz, s.h,
-             s.kid, s.mass, s.c0, s.alpha, s.alpha_wall, s.gravity, acc_walk, mu_walk, *mirror)
     acc_list, mu_list = np.empty_like(sim.acc), np.empty_like(sim.mu)
     mom_list(sim.pos, sim.vel, rho_list, p_list, sim.kind, rec.nbr, rec.nbf, rec.count, s.h, s.mass, s.c0, s.alpha,
              s.alpha_wall, s.gravity, acc_list, mu_list)
@@ -204,7 +213,7 @@ def test_a_particle_excluded_after_the_list_was_recorded_drops_out_of_the_listed
     sim = Simulation.from_case(load_case("plate30", ["numerics.dx=0.01", "numerics.neighbour_skin=0"]))
     for _ in range(40):
         sim.step()
-    s, g, c, q = sim.scheme, sim.grid, sim.cells, sim.pairs
+    s, q = sim.scheme, sim.pairs
     sim._continuity()  # records the list of the present positions
     # a fluid particle beside the body, in a wall particle's and a fluid particle's rows: excluded now
     body = np.flatnonzero(sim.kind == 2)
@@ -216,25 +225,12 @@ def test_a_particle_excluded_after_the_list_was_recorded_drops_out_of_the_listed
     sim.kind[j] = 3
     sim.pos[:, j] = sim._park
     sim.vel[:, j] = 0.0
-    p_list, rho_list = sim.p.copy(), sim.rho.copy()
     sim._momentum()  # the listed wall pressure and momentum
-    acc_list, mu_list = sim.acc.copy(), sim.mu.copy()
-    p_list, rho_list = sim.p.copy(), sim.rho.copy()
-    mirror = (0, 0.0, 0, 0)
-    b = sim._kin
-    pf = s.p_floor if s.p_floor is not None else 0.0
-    p_walk, rho_walk = sim.p.copy(), sim.rho.copy()
-    boundary.wall_pressure(2)(sim.pos, rho_walk, p_walk, sim.kind, sim.pid, c.cell_sorted, c.cell_start, g.ncx,
-                              g.ncy, g.ncz, s.h, s.kid, s.rho0, s.b, s.gravity, b.b0, b.pa, pf,
-                              s.p_floor is not None, *mirror)
-    np.testing.assert_array_equal(p_list, p_walk)
-    np.testing.assert_array_equal(rho_list, rho_walk)
-    acc_walk, mu_walk = np.empty_like(sim.acc), np.empty_like(sim.mu)
-    equations.rates(2)[1](sim.pos, sim.vel, rho_walk, p_walk, sim.kind, c.cell_sorted, c.cell_start, g.ncx, g.ncy,
-                          g.ncz, s.h, s.kid, s.mass, s.c0, s.alpha, s.alpha_wall, s.gravity, acc_walk, mu_walk,
-                          *mirror)
-    np.testing.assert_array_equal(acc_list, acc_walk)
-    np.testing.assert_array_equal(mu_list, mu_walk)
+    p_walk, rho_walk, acc_walk, mu_walk = _walked_passes(sim)
+    np.testing.assert_array_equal(sim.p, p_walk)
+    np.testing.assert_array_equal(sim.rho, rho_walk)
+    np.testing.assert_array_equal(sim.acc, acc_walk)
+    np.testing.assert_array_equal(sim.mu, mu_walk)
 
 
 def test_a_run_with_the_skin_differs_from_one_without_by_rounding_alone():
