@@ -74,7 +74,8 @@ def test_drift_moves_each_body_particle_by_its_own_displacement():
     d = np.array([0.1, 0.2, 0.3, 0.4])
     v = np.array([-1.0, -2.0, -3.0, -4.0])
     pos, vel = np.array([x, y]), np.array([vx, vy])
-    integrator.drift(pos, vel, kind, pid, 0.5, n_f, np.array([d, 2 * d]), np.array([v, 2 * v]))
+    integrator.kick_drift(pos, vel, np.zeros_like(pos), kind, pid, 0.0, 0.5, n_f, np.array([d, 2 * d]),
+                          np.array([v, 2 * v]))
     (x, y), (vx, vy) = pos, vel
     body = kind == 2
     np.testing.assert_array_equal(x[body], d[pid[body] - n_f])

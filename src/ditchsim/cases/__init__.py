@@ -25,6 +25,7 @@ from ditchsim.cases.schema import Case, holds_table, section_model, table_fields
 from ditchsim.errors import InputError
 
 __all__ = ["Case", "bundled_path", "case_description", "case_hash", "dump_case", "list_cases", "load_case",
+           "neighbour_skin",
            "parse_override", "unused_keys", "validate_case"]
 
 _BUNDLED = Path(__file__).parent / "bundled"
@@ -334,6 +335,14 @@ def dump_case(case: Case) -> str:
     return header + tomli_w.dumps(case.model_dump(mode="python", exclude_none=True))
 
 
+def neighbour_skin(case: Case) -> float:
+    """The skin of the 2D neighbour list's candidates in use, as a fraction of h (``numerics.neighbour_skin``):
+    0 in 3D and without the list (``numerics.neighbour_list``), which have none."""
+    if int(case.case.dimension) != 2 or not case.numerics.neighbour_list:
+        return 0.0
+    return float(case.numerics.neighbour_skin)
+
+
 def case_hash(case: Case) -> str:
     """SHA-256 of everything that defines the physics (all but [run], the description and
     ``numerics.neighbour_list``, which changes the cost and not the numbers: tests/sph/test_listed_passes.py; its
@@ -347,10 +356,9 @@ def case_hash(case: Case) -> str:
     data.pop("run", None)
     data["case"].pop("description", None)
     data["case"].pop("name", None)
-    num = data["numerics"]
+    data["numerics"].pop("neighbour_list", None)
     # the skin changes the rounding (the order of the sums), and only with the 2D list; without it (and in 3D)
     # the hash is the one of a run made before the skin existed
-    listed = num.pop("neighbour_list", True) and int(data["case"].get("dimension", 2)) == 2
-    if not (listed and num.get("neighbour_skin", 0.0) > 0.0):
-        num.pop("neighbour_skin", None)
+    if neighbour_skin(case) == 0.0:
+        data["numerics"].pop("neighbour_skin", None)
     return hashlib.sha256(tomli_w.dumps(data).encode()).hexdigest()

@@ -79,25 +79,10 @@ def exclude_spray(rho, kind, pos, vel, rho_lo, x_lo, x_hi, y_top, park):
 
 
 @njit(cache=True, fastmath=False, parallel=True)
-def drift(pos, vel, kind, pid, dt, b0, body_d, body_v):
-    """Fluid: r += dt v. Body particles (kind 2): r += their displacement over the step, v = their velocity,
-    per particle (``body_*[:, pid - b0]``: module :mod:`ditchsim.sph.body`)."""
-    for i in prange(pos.shape[1]):
-        k = kind[i]
-        if k == 0:
-            for r in range(pos.shape[0]):
-                pos[r, i] += dt * vel[r, i]
-        elif k == 2:
-            j = pid[i] - b0
-            for r in range(pos.shape[0]):
-                pos[r, i] += body_d[r, j]
-                vel[r, i] = body_v[r, j]
-
-
-@njit(cache=True, fastmath=False, parallel=True)
 def kick_drift(pos, vel, acc, kind, pid, half_dt, dt, b0, body_d, body_v):
-    """Steps 1 and 2 in one pass over the particles: :func:`kick` by ``half_dt``, then :func:`drift` by ``dt``
-    (the same operations per particle in the same order, so the same numbers as the two passes)."""
+    """Steps 1 and 2 in one pass over the particles. Fluid: v += half_dt a (as :func:`kick`), then r += dt v.
+    Body particles (kind 2): r += their displacement over the step, v = their velocity, per particle
+    (``body_*[:, pid - b0]``: module :mod:`ditchsim.sph.body`)."""
     for i in prange(pos.shape[1]):
         k = kind[i]
         if k == 0:

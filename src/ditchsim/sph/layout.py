@@ -71,12 +71,13 @@ def pair_list_bytes(case) -> int:
     without it), with the candidates kept across steps when it has a skin (``numerics.neighbour_skin``):
     :meth:`ditchsim.sph.neighbours.PairList.bytes_per_particle` and
     :meth:`ditchsim.sph.neighbours.SkinList.bytes_per_particle`, exact, so not part of the measured figure above."""
+    from ditchsim.cases import neighbour_skin
     from ditchsim.sph.neighbours import PairList, SkinList
 
     if int(case.case.dimension) == 3 or not case.numerics.neighbour_list:
         return 0
     h_dx = float(case.numerics.h_over_dx)
-    skin = float(case.numerics.neighbour_skin)
+    skin = neighbour_skin(case)
     cand = SkinList.bytes_per_particle(SkinList.initial_capacity(h_dx, skin), 2) if skin > 0.0 else 0
     return PairList.bytes_per_particle(PairList.initial_capacity(h_dx)) + cand
 

@@ -25,6 +25,7 @@ import numba
 import numpy as np
 
 from ditchsim.bodies.motion import motion_from_case
+from ditchsim.cases import neighbour_skin
 from ditchsim.errors import InputError, SimulationError
 from ditchsim.sph import boundary, eos, equations, forces, integrator, neighbours, probes, shifting
 from ditchsim.sph.body import Body, body_from_case
@@ -214,7 +215,7 @@ class Simulation:
         # 2D with the list: the candidates are kept across steps with a skin s (neighbours.SkinList) and the
         # cells are h + s/2 wide, so that every walk of 2 cells each side stays exact between rebuilds
         use_list = dim == 2 and case.numerics.neighbour_list
-        skin = float(case.numerics.neighbour_skin) * scheme.h if use_list else 0.0
+        skin = neighbour_skin(case) * scheme.h
         cell = scheme.h + 0.5 * skin
         # excluded particles rest here: far outside the domain, beyond every kernel support
         self._park = np.zeros(dim)
@@ -240,8 +241,7 @@ class Simulation:
         # kept across steps (neighbours.SkinList) when there is a skin; 3D walks the cells
         h_dx = float(case.numerics.h_over_dx)
         self.pairs = neighbours.PairList(n, h_dx) if use_list else None
-        self.skin = (neighbours.SkinList(n, dim, scheme.h, float(case.numerics.neighbour_skin), h_dx)
-                     if skin > 0.0 else None)
+        self.skin = neighbours.SkinList(n, dim, scheme.h, neighbour_skin(case), h_dx) if skin > 0.0 else None
         if self.pairs is not None:
             self._continuity_listed, self._momentum_listed = equations.listed_rates(self.skin is not None)
         self._no_candidates = (np.zeros((0, 1), dtype=np.int32), np.zeros(0, dtype=np.int32))  # without the skin
@@ -667,15 +667,12 @@ class Simulation:
         # rebuild the derived fields (cell list, candidates, pressures) of the restored order exactly as a step
         # would: with a skin, from the positions of the last rebuild (the state is in their cell order), or from
         # these when the checkpoint has none (a run made without the skin)
-        q = sim.skin
-        if q is not None and all(f"{a}_ref" in arrays for a in _AXES[:d]):
-            ref = np.array([arrays[f"{a}_ref"] for a in _AXES[:d]], dtype=np.float64)
-            sim.cells.build(ref)
-            q.rebuild(ref, sim.kind, sim.cells)
-        else:
-            sim.cells.build(sim.pos)
-            if q is not None:
-                q.rebuild(sim.pos, sim.kind, sim.cells)
+        keys = [f"{a}_ref" for a in _AXES[:d]]
+        kept = sim.skin is not None and all(k in arrays for k in keys)
+        ref = np.array([arrays[k] for k in keys], dtype=np.float64) if kept else sim.pos
+        sim.cells.build(ref)
+        if sim.skin is not None:
+            sim.skin.rebuild(ref, sim.kind, sim.cells)
         sim._build_pairs()
         sim._pressures()
         return sim
