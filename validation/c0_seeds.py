@@ -26,6 +26,14 @@ Monaghan 1994, J. Comput. Phys. 110, 399-406), each with its standard error and 
 the rule's bias (C(0.1) - C_inf) / C_inf. The similarity solution's wedge force (Zhao & Faltinsen 1993, as
 fitted by Wen et al. 2022: ``validation/wedge_similarity.csv``) is printed beside the wedge's.
 
+Two paths to the same limit. The artificial viscosity's alpha h c is held at the rule's speed at every factor
+(``numerics.viscosity_speed = "rule"``), but the density diffusion's delta h c0 grows with c0 at a fixed delta.
+Its effect on the flow, delta h / c0 times the Laplacian of p / rho in the continuity equation, vanishes as c0
+grows either way, so both paths end at the same incompressible limit; they differ only at the factors between.
+``--hold-diffusion`` takes the second path (delta x 10 / factor, so that delta h c0 is the rule's at every
+factor): where the two extrapolations disagree by more than their errors, the low-order models do not describe
+how the force approaches its limit, and the rule's bias is known only to that disagreement.
+
 Run by hand (at dx = 0.01 m about 1.2 h on a shared 2-core machine, one process per body with ``--bodies``; at
 the quick reproduction's dx = 0.015 m, ``--dx 0.015``, about 18 min); each run is kept in runs/force_noise/, so
 an interrupted study goes on where it stopped, and ``--report-only`` prints from what is there. ``--record``
@@ -36,6 +44,7 @@ Plates coarser than a third of their 0.03 m are thickened to three spacings, as 
 
     nice -n 10 .venv/bin/python validation/c0_seeds.py --md docs/c0-study/seeds.md --record
     nice -n 10 .venv/bin/python validation/c0_seeds.py --dx 0.015 --md docs/c0-study/seeds-dx0.015.md --record
+    nice -n 10 .venv/bin/python validation/c0_seeds.py --hold-diffusion --md docs/c0-study/seeds-held.md
 """
 
 from __future__ import annotations
@@ -53,6 +62,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import force_noise as fn  # noqa: E402  (the seeds' runs: one Spec, one simulate, one cache)
+from ditchsim.cases import load_case  # noqa: E402
 from ditchsim.post.fits import power_limit  # noqa: E402
 from ditchsim.provenance import code_identity, code_label  # noqa: E402
 from ditchsim.reproduce import c0_bias  # noqa: E402
@@ -68,15 +78,28 @@ def _thickness(case: str, dx: float) -> tuple[str, ...]:
     return plate_overrides_at(dx) if case.startswith("plate") else ()
 
 
-def specs(bodies: dict[str, int] = SEEDS, factors: tuple[float, ...] = FACTORS, dx: float = DX) -> list[fn.Spec]:
-    """Seed by seed, every factor of a seed together (an interrupted study leaves whole seeds)."""
+def held_diffusion(case: str, factor: float) -> tuple[str, ...]:
+    """The delta-SPH coefficient at c0 factor ``factor`` that keeps the case's diffusivity delta h c0 of the
+    rule's factor 10 (``--hold-diffusion``; none at factor 10 itself)."""
+    if factor == 10.0:
+        return ()
+    delta = float(load_case(case).numerics.density_diffusion)
+    return (f"numerics.density_diffusion={delta * 10.0 / factor:g}",)
+
+
+def specs(bodies: dict[str, int] = SEEDS, factors: tuple[float, ...] = FACTORS, dx: float = DX,
+          hold: bool = False) -> list[fn.Spec]:
+    """Seed by seed, every factor of a seed together (an interrupted study leaves whole seeds); with ``hold``
+    the density diffusion's delta h c0 held at the rule's (:func:`held_diffusion`), as the artificial
+    viscosity's alpha h c0 always is."""
     out = []
     for case, n in bodies.items():
         for k in range(1, n + 1):
             for f in factors:
+                extra = held_diffusion(case, f) if hold else ()
                 out.append(fn.Spec(case, dx, "perturbed", seed=k, perturb=fn.ENSEMBLE_PERTURB, domain=OPEN_WATER,
                                    face_bins=case.startswith("plate"), c0_factor=None if f == 10.0 else f,
-                                   numerics=_thickness(case, dx)))
+                                   numerics=(*_thickness(case, dx), *extra)))
     return out
 
 
@@ -103,19 +126,21 @@ def _similarity_30() -> tuple[float, float]:
 
 
 def report(results: dict[tuple[str, float], list[float]], steps: dict[tuple[str, float], list[int]],
-           dx: float = DX) -> dict:
+           dx: float = DX, hold: bool = False) -> dict:
     """Print the study's tables; return its measurement as :mod:`ditchsim.reproduce.c0_bias` keeps it (the
     combined biases NaN where a body lacks a factor)."""
     biases: dict[int, list[tuple[float, float]]] = {1: [], 2: []}  # per model: each body's factor-10 bias
-    entry: dict = {"dx": dx, "bodies": {}, "combined": {}}
+    entry: dict = {"dx": dx, "bodies": {}, "combined": {}, "diffusion": "held" if hold else "delta"}
     for case in SEEDS:
         got = [(f, np.array(results[(case, f)])) for f in FACTORS if len(results.get((case, f), [])) >= 2]
         if not got:
             continue
         name = "C_alpha" if case.startswith("plate") else "F / (rho V^3 t)"
         thick = f", {_thickness(case, dx)[0]}" if _thickness(case, dx) else ""
-        print(f"\n{case} at dx = {dx:g} m{thick}, 10 m/s, in {', '.join(OPEN_WATER)}: {name} of each seed, the "
-              f"seeds' mean +- its standard error, and the change against the rule's factor 10")
+        held = (f", numerics.density_diffusion = {float(load_case(case).numerics.density_diffusion):g} x 10 / factor "
+                "(delta h c0 held at the rule's)" if hold else "")
+        print(f"\n{case} at dx = {dx:g} m{thick}, 10 m/s, in {', '.join(OPEN_WATER)}{held}: {name} of each seed, "
+              f"the seeds' mean +- its standard error, and the change against the rule's factor 10")
         body = entry["bodies"].setdefault(case, {"seeds": 0, "factors": {}, "fits": {}})
         print("| c0 factor | seeds | " + " | ".join(f"seed {k}" for k in range(1, SEEDS[case] + 1))
               + " | mean | spread | change against factor 10 | steps |")
@@ -179,6 +204,9 @@ def main(argv=None) -> int:
     ap.add_argument("--md", type=Path, help="also write what is printed to this markdown file")
     ap.add_argument("--bodies", default=",".join(SEEDS), help="of " + ", ".join(SEEDS))
     ap.add_argument("--dx", type=float, default=DX, help=f"particle spacing [m] (default {DX:g})")
+    ap.add_argument("--hold-diffusion", action="store_true",
+                    help="scale the delta-SPH coefficient as 10 / factor, so that its diffusivity delta h c0 is the "
+                         "rule's at every factor (the viscosity's alpha h c0 is held always)")
     ap.add_argument("--record", action="store_true",
                     help="write the rule's bias into ditchsim/reproduce/c0_bias.json (needs every body and factor)")
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -194,18 +222,25 @@ def _run(args) -> int:
     results: dict[tuple[str, float], list[float]] = {}
     steps: dict[tuple[str, float], list[int]] = {}
     t0 = time.perf_counter()
-    for s in specs(bodies, dx=args.dx):
+    run_s = 0.0  # the runs' own wall time, when they were made (reused ones too)
+    for s in specs(bodies, dx=args.dx, hold=args.hold_diffusion):
         path = fn.CACHE / f"{s.key}.npz"
         if args.report_only and not path.exists():
             continue
         d = fn.load_or_run(s, reuse=True)
+        run_s += float(d["wall_s"])
         f = 10.0 if s.c0_factor is None else s.c0_factor
         results.setdefault((s.case, f), []).append(coefficient(s, d))
         steps.setdefault((s.case, f), []).append(int(d["steps"]))
         print(f"{s.key}: {int(d['steps'])} steps, {float(d['wall_s']):.0f} s, C = {results[(s.case, f)][-1]:.4f}",
               file=sys.stderr, flush=True)
-    entry = report(results, steps, args.dx)
-    print(f"\ntotal wall time {time.perf_counter() - t0:.0f} s")
+    entry = report(results, steps, args.dx, args.hold_diffusion)
+    print(f"\nthe runs took {run_s:.0f} s of wall-clock time when they were made; this command "
+          f"{time.perf_counter() - t0:.0f} s")
+    if args.record and args.hold_diffusion:
+        print("--record keeps the solver's own path to the limit (delta fixed as c0_factor grows, as a case with a "
+              "larger numerics.c0_factor runs); the held-diffusion path is printed, not recorded", file=sys.stderr)
+        return 1
     if args.record:
         complete = all(len(results.get((case, f), [])) == n for case, n in SEEDS.items() for f in FACTORS)
         if not complete or set(entry["combined"]) != set(c0_bias.MODELS):

@@ -67,3 +67,25 @@ def test_sixty_degree_plate_c0_and_equivalent_speed():
     v0 = 20.0 + 55.0 * math.tan(a)  # Eqs 12-13: 115.3 m/s (the end face's 30 deg gave 51.75 m/s)
     assert f"V = {v0:.4g} m/s" in ch.reason
     assert ch.c0 == pytest.approx(10.0 * max(55.0 * math.hypot(1.0, 20.0 / 55.0), v0), rel=1e-9)
+
+
+@pytest.mark.parametrize("case_name", ["plate30", "wedge30"])
+def test_held_diffusion_path_keeps_the_rules_diffusivity(case_name):
+    """validation/c0_seeds.py --hold-diffusion: at every c0 factor the delta-SPH diffusivity delta h c0 is the
+    rule's (factor 10), as the artificial viscosity's alpha h c is (numerics.viscosity_speed = 'rule'); without it
+    delta is fixed and the diffusivity grows in proportion to c0."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "validation"))
+    import c0_seeds
+
+    def diffusivity(factor, sets):
+        case = load_case(case_name, ["numerics.dx=0.02", f"numerics.c0_factor={factor:g}", *sets])
+        return float(case.numerics.density_diffusion) * sound_speed_for(case, plan_layout(case)).c0
+
+    rule = diffusivity(10.0, c0_seeds.held_diffusion(case_name, 10.0))
+    assert c0_seeds.held_diffusion(case_name, 10.0) == ()
+    for factor in (20.0, 40.0):
+        assert diffusivity(factor, c0_seeds.held_diffusion(case_name, factor)) == pytest.approx(rule, rel=1e-12)
+        assert diffusivity(factor, ()) == pytest.approx(factor / 10.0 * rule, rel=1e-12)
