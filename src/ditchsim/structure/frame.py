@@ -99,13 +99,16 @@ class Frame:
         """The longest element [m] whose plies can still soften: the least 2 G_f Q11 / X^2 of the materials."""
         return float(min(dmg.snap_back_length(p) for p in self.props))
 
-    def snap_back_check(self) -> None:
-        """Refuse elements longer than the crack-band limit of their materials (no softening possible)."""
+    def snap_back_check(self, key: str = "mesh element length", value: object = None) -> None:
+        """Refuse elements longer than the crack-band limit of their materials (no softening possible), in one
+        line naming ``key`` (the input that set the length) and its ``value`` (default: the longest element)."""
         lim = self.crack_band_limit()
         worst = float(self.l0.max())
         if worst >= lim:
-            raise InputError(f"mesh element length = {worst:g} m is not below the crack-band limit {lim:g} m "
-                             "(2 G_f Q11 / X^2); refine the mesh")
+            shown = f"{worst:g}" if value is None else repr(value)
+            raise InputError(f"{key} = {shown} m is not below the crack-band limit {lim:g} m of the plies "
+                             f"(2 G_f Q11 / X^2: a longer element cannot soften); allowed: an element length "
+                             f"below {lim:g} m")
 
     def new_state(self) -> dict[str, np.ndarray]:
         ne, npmax = self.n_elements, self.n_points_max

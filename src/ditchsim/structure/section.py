@@ -229,11 +229,7 @@ def build_section(params: FlaperonParameters, options: SectionOptions | None = N
     frame = Frame(nodes, elems, np.array(sec_of), [skin, spar, closure], notch=notch,
                   groups={name: np.where(part_of == k)[0] for k, name in enumerate(PARTS)},
                   erode_rotation=opt.erode_rotation)
-    lim = frame.crack_band_limit()
-    if float(frame.l0.max()) >= lim:  # Frame.snap_back_check, in the words of the case's key
-        raise InputError(f"structure.element_length = {h!r} m is not below the crack-band limit {lim:g} m of the "
-                         f"section's plies (2 G_f Q11 / X^2: a longer element cannot soften); allowed: an element "
-                         f"length below {lim:g} m")
+    frame.snap_back_check("structure.element_length", h)
     lower = frame.groups["lower_skin"]
     dxe = nodes[elems[lower, 1], 0] - nodes[elems[lower, 0], 0]
     # outward normal of the wetted face is -y; the left normal of an element running +x is +y
