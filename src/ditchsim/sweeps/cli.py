@@ -29,15 +29,11 @@ def dry_run(spec, points, workers: int | None, out: Path, *, retry_failed: bool 
     from rich.console import Console
     from rich.table import Table
 
-    from ditchsim.io.rundir import check_out_dir
     from ditchsim.sweeps import preflight as pf
 
-    threads = spec.sweep.threads_per_run
-    src = pf.spec_source(spec)
-    check_out_dir(out)
-    plans = pf.plan_points(points, out, retry_failed=retry_failed, reuse_any=reuse_any)
-    estimates = {p.index: pf.preflight_point(p, src, threads) for p in points}
-    todo_points = [p for p, pl in zip(points, plans, strict=True) if pl.action in pf.SIMULATES]
+    chk = pf.check_sweep(spec, points, out, retry_failed=retry_failed, reuse_any=reuse_any, every_point=True)
+    threads, plans, estimates = chk.threads, chk.plans, chk.estimates
+    limit = None
     if scheduler is not None:
         from ditchsim.sweeps.cluster import open_client
 
@@ -46,10 +42,9 @@ def dry_run(spec, points, workers: int | None, out: Path, *, retry_failed: bool 
                 limit = pf.cluster_memory_limit(c)
         except InputError as exc:  # a dry run lists the points offline too; the sweep itself will need it
             limit = pf.MemoryLimit(None, f"not checked: {exc}")
+        pf.check_fits(chk.simulated, estimates, limit, chk.src)
     else:  # the local cluster gets no more workers than points to run: the memory and the time are theirs
-        workers = pf.local_workers(workers, threads, len(todo_points))
-        limit = pf.local_memory_limit(workers)
-    pf.check_fits(todo_points, estimates, limit, src)
+        workers = pf.check_local(chk, workers)
     table = Table(title=f"sweep {spec.name}: {len(points)} points ({spec.sweep.design})", show_lines=False)
     for col in ("point", *(a.key for a in spec.axes), "run directory", "particles", "memory", "steps", "time",
                 "would"):
@@ -70,7 +65,7 @@ def dry_run(spec, points, workers: int | None, out: Path, *, retry_failed: bool 
            "on a cluster: this over its number of single-threaded workers")
     con.print(f"to run: {_fmt_s(todo)} of run time at {threads} thread(s) per run (estimate: particles x steps at "
               f"1.5e6 particle-updates/s per thread); {per}; largest run {peak / 2**30:.2f} GiB")
-    if limit.bytes is None:
+    if limit is not None and limit.bytes is None:
         con.print(f"memory: {limit.where}")
 
 

@@ -29,8 +29,9 @@ from typing import Any
 
 from ditchsim.errors import InputError
 
-__all__ = ["MemoryLimit", "SIMULATES", "check_body", "check_fits", "cluster_memory_limit",
-           "local_memory_limit", "local_workers", "plan_points", "point_label", "preflight_point", "spec_source"]
+__all__ = ["MemoryLimit", "SIMULATES", "SweepCheck", "check_body", "check_fits", "check_local", "check_sweep",
+           "cluster_memory_limit", "local_memory_limit", "local_workers", "plan_points", "point_label",
+           "preflight_point", "spec_source"]
 
 #: the plans (ditchsim.sph.ensure.Plan.action) that simulate, and so need the memory
 SIMULATES = ("run", "rerun", "resume")
@@ -59,6 +60,43 @@ def plan_points(points, out: Path, *, retry_failed: bool = False, reuse_any: boo
 
     return [plan_run(p.case, Path(out) / "runs" / p.dirname, retry_failed=retry_failed, reuse_any=reuse_any)
             for p in points]
+
+
+@dataclass(frozen=True)
+class SweepCheck:
+    """What :func:`check_sweep` found of a sweep's points: how its errors name the SPEC (``src``), the threads of
+    one run, each point's plan (in order), the points a run would simulate, and the estimates
+    (:func:`preflight_point`, by point number) of those, or of every point."""
+
+    src: str
+    threads: int
+    plans: list
+    simulated: list
+    estimates: dict[int, dict[str, Any]]
+
+
+def check_sweep(spec, points, out: Path, *, retry_failed: bool = False, reuse_any: bool = False,
+                every_point: bool = False) -> SweepCheck:
+    """The checks ``ditchsim sweep`` and its ``--dry-run`` make alike before anything is written or run: the
+    output directory, what a run would do with each point, and the estimates of the points it would simulate
+    (a reused run needs none; ``every_point``: of all, for the dry run's table). The memory follows, against
+    the local workers (:func:`check_local`) or a cluster's limit (:func:`cluster_memory_limit`)."""
+    from ditchsim.io.rundir import check_out_dir
+
+    check_out_dir(out)
+    src, threads = spec_source(spec), spec.sweep.threads_per_run
+    plans = plan_points(points, out, retry_failed=retry_failed, reuse_any=reuse_any)
+    simulated = [p for p, pl in zip(points, plans, strict=True) if pl.action in SIMULATES]
+    estimates = {p.index: preflight_point(p, src, threads) for p in (points if every_point else simulated)}
+    return SweepCheck(src, threads, plans, simulated, estimates)
+
+
+def check_local(check: SweepCheck, workers: int | None) -> int:
+    """The local cluster's workers for ``check``'s points (:func:`local_workers`), once every point to simulate
+    fits the memory they share (:func:`check_fits`, :func:`local_memory_limit`)."""
+    n = local_workers(workers, check.threads, len(check.simulated))
+    check_fits(check.simulated, check.estimates, local_memory_limit(n), check.src)
+    return n
 
 
 def local_workers(workers: int | None, threads: int, n_simulated: int) -> int:

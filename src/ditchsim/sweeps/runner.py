@@ -165,7 +165,6 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, client=None, scheduler: str |
     LocalCluster of ``workers``) and write ``out/sweep.csv``; see the module docstring."""
     from rich.console import Console
 
-    from ditchsim.io.rundir import check_out_dir
     from ditchsim.sweeps import preflight as pf
     from ditchsim.sweeps.cluster import check_cluster_options, check_shared, open_client, run_tasks
 
@@ -175,16 +174,12 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, client=None, scheduler: str |
     out = Path(out)
     # every point that would be refused when its run starts (its layout, its memory, its body) is refused now,
     # in one line, before anything is written or run (ditchsim.sweeps.preflight; --dry-run checks the same)
-    check_out_dir(out)
-    src, threads = pf.spec_source(spec), spec.sweep.threads_per_run
-    plans = pf.plan_points(points, out, retry_failed=retry_failed, reuse_any=reuse_any)
-    simulated = [p for p, pl in zip(points, plans, strict=True) if pl.action in pf.SIMULATES]
-    estimates = {p.index: pf.preflight_point(p, src, threads) for p in simulated}  # a reused run needs none
+    chk = pf.check_sweep(spec, points, out, retry_failed=retry_failed, reuse_any=reuse_any)
+    threads = chk.threads
     local = client is None and scheduler is None
     n_local = None
     if local:  # checked before the cluster starts; it gets no more workers than the points to simulate
-        n_local = pf.local_workers(workers, threads, len(simulated))
-        pf.check_fits(simulated, estimates, pf.local_memory_limit(n_local), src)
+        n_local = pf.check_local(chk, workers)
 
     def prepare() -> None:
         (out / "runs").mkdir(parents=True, exist_ok=True)
@@ -221,8 +216,8 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, client=None, scheduler: str |
         with open_client(scheduler, n_local, threads, client) as c:
             if not local:  # the cluster's workers say what memory a run gets
                 limit = pf.cluster_memory_limit(c)
-                pf.check_fits(simulated, estimates, limit, src)
-                if limit.bytes is None and simulated:
+                pf.check_fits(chk.simulated, chk.estimates, limit, chk.src)
+                if limit.bytes is None and chk.simulated:
                     console.print(f"memory: {limit.where}")
                 prepare()
             check_shared(c, out / "runs")
