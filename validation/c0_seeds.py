@@ -45,6 +45,8 @@ Plates coarser than a third of their 0.03 m are thickened to three spacings, as 
     nice -n 10 .venv/bin/python validation/c0_seeds.py --md docs/c0-study/seeds.md --record
     nice -n 10 .venv/bin/python validation/c0_seeds.py --dx 0.015 --md docs/c0-study/seeds-dx0.015.md --record
     nice -n 10 .venv/bin/python validation/c0_seeds.py --hold-diffusion --md docs/c0-study/seeds-held.md
+    nice -n 10 .venv/bin/python validation/c0_seeds.py --dx 0.015 --hold-diffusion \\
+        --md docs/c0-study/seeds-held-dx0.015.md
 """
 
 from __future__ import annotations
@@ -84,14 +86,14 @@ def held_diffusion(case: str, factor: float) -> tuple[str, ...]:
     if factor == 10.0:
         return ()
     delta = float(load_case(case).numerics.density_diffusion)
-    return (f"numerics.density_diffusion={delta * 10.0 / factor:g}",)
+    return (f"numerics.density_diffusion={delta * 10.0 / factor!r}",)
 
 
 def specs(bodies: dict[str, int] = SEEDS, factors: tuple[float, ...] = FACTORS, dx: float = DX,
           hold: bool = False) -> list[fn.Spec]:
     """Seed by seed, every factor of a seed together (an interrupted study leaves whole seeds); with ``hold``
     the density diffusion's delta h c0 held at the rule's (:func:`held_diffusion`), as the artificial
-    viscosity's alpha h c0 always is."""
+    viscosity's alpha h c is (c the rule's speed, ``numerics.viscosity_speed = "rule"``, the default)."""
     out = []
     for case, n in bodies.items():
         for k in range(1, n + 1):
@@ -130,7 +132,7 @@ def report(results: dict[tuple[str, float], list[float]], steps: dict[tuple[str,
     """Print the study's tables; return its measurement as :mod:`ditchsim.reproduce.c0_bias` keeps it (the
     combined biases NaN where a body lacks a factor)."""
     biases: dict[int, list[tuple[float, float]]] = {1: [], 2: []}  # per model: each body's factor-10 bias
-    entry: dict = {"dx": dx, "bodies": {}, "combined": {}, "diffusion": "held" if hold else "delta"}
+    entry: dict = {"dx": dx, "bodies": {}, "combined": {}}
     for case in SEEDS:
         got = [(f, np.array(results[(case, f)])) for f in FACTORS if len(results.get((case, f), [])) >= 2]
         if not got:
@@ -206,11 +208,14 @@ def main(argv=None) -> int:
     ap.add_argument("--dx", type=float, default=DX, help=f"particle spacing [m] (default {DX:g})")
     ap.add_argument("--hold-diffusion", action="store_true",
                     help="scale the delta-SPH coefficient as 10 / factor, so that its diffusivity delta h c0 is the "
-                         "rule's at every factor (the viscosity's alpha h c0 is held always)")
+                         "rule's at every factor (the viscosity's alpha h c is, c the rule's speed)")
     ap.add_argument("--record", action="store_true",
                     help="write the rule's bias into ditchsim/reproduce/c0_bias.json (needs every body and factor)")
     argv = sys.argv[1:] if argv is None else list(argv)
     args = ap.parse_args(argv)
+    if args.record and args.hold_diffusion:  # refused before anything runs
+        ap.error("--record keeps the solver's own path to the limit (delta fixed as c0_factor grows, as a case with "
+                 "a larger numerics.c0_factor runs); the --hold-diffusion path is printed, not recorded")
     args.command = shlex.join(["python", "validation/c0_seeds.py", *argv])
     if args.md is not None:
         return fn._tee(args.md, lambda: _run(args), "Sound speed", "c0_seeds.py")
@@ -237,10 +242,6 @@ def _run(args) -> int:
     entry = report(results, steps, args.dx, args.hold_diffusion)
     print(f"\nthe runs took {run_s:.0f} s of wall-clock time when they were made; this command "
           f"{time.perf_counter() - t0:.0f} s")
-    if args.record and args.hold_diffusion:
-        print("--record keeps the solver's own path to the limit (delta fixed as c0_factor grows, as a case with a "
-              "larger numerics.c0_factor runs); the held-diffusion path is printed, not recorded", file=sys.stderr)
-        return 1
     if args.record:
         complete = all(len(results.get((case, f), [])) == n for case, n in SEEDS.items() for f in FACTORS)
         if not complete or set(entry["combined"]) != set(c0_bias.MODELS):

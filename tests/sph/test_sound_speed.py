@@ -70,14 +70,14 @@ def test_sixty_degree_plate_c0_and_equivalent_speed():
 
 
 @pytest.mark.parametrize("case_name", ["plate30", "wedge30"])
-def test_held_diffusion_path_keeps_the_rules_diffusivity(case_name):
+def test_held_diffusion_path_keeps_the_rules_diffusivity(case_name, monkeypatch):
     """validation/c0_seeds.py --hold-diffusion: at every c0 factor the delta-SPH diffusivity delta h c0 is the
     rule's (factor 10), as the artificial viscosity's alpha h c is (numerics.viscosity_speed = 'rule'); without it
-    delta is fixed and the diffusivity grows in proportion to c0."""
-    import sys
+    delta is fixed and the diffusivity grows in proportion to c0. The held runs are cached apart from the others
+    at the factors where they differ, and share the rule's own."""
     from pathlib import Path
 
-    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "validation"))
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[2] / "validation"))
     import c0_seeds
 
     def diffusivity(factor, sets):
@@ -89,3 +89,9 @@ def test_held_diffusion_path_keeps_the_rules_diffusivity(case_name):
     for factor in (20.0, 40.0):
         assert diffusivity(factor, c0_seeds.held_diffusion(case_name, factor)) == pytest.approx(rule, rel=1e-12)
         assert diffusivity(factor, ()) == pytest.approx(factor / 10.0 * rule, rel=1e-12)
+    bodies = {case_name: 2}
+    held = {s.key: s for s in c0_seeds.specs(bodies, hold=True)}
+    fixed = {s.key: s for s in c0_seeds.specs(bodies)}
+    assert {k for k, s in held.items() if s.c0_factor is None} == {k for k, s in fixed.items() if s.c0_factor is None}
+    apart = set(held) - set(fixed)
+    assert len(apart) == 2 * 2 and all(held[k].c0_factor in (20.0, 40.0) for k in apart)

@@ -168,7 +168,7 @@ def test_a_3d_flaperon_case_is_named_as_no_structure_case(capsys, tmp_path):
     code, _, err = run_cli(["structure", "flaperon3d_guided", "--out", str(tmp_path / "x")], capsys)
     assert code == 2 and err.count("\n") == 1
     assert "case.dimension = 3" in err and "rigid" in err and "flaperon_guided_fsi" in err
-    assert "refine the mesh" not in err
+    assert "crack-band" not in err
 
 
 @pytest.mark.parametrize("sets,key", [

@@ -120,6 +120,18 @@ def test_a_reused_finished_point_is_not_held_to_the_memory_check(tmp_path, monke
     assert not (out / "sweep.csv").exists()
 
 
+def test_a_dry_run_says_when_this_machines_memory_is_not_known(tmp_path, monkeypatch, capsys):
+    """Without this machine's available memory nothing is refused on memory, and the local dry run says so."""
+    from ditchsim.sph import run as run_mod
+    from ditchsim.sweeps.cli import dry_run
+    from ditchsim.sweeps.spec import build_points
+
+    monkeypatch.setattr(run_mod, "available_memory_bytes", lambda: None)
+    spec = spec_from_dict({"sweep": {"name": "m", "base": "wedge30", "set": SETS}, "axes": {"motion.vy": [5.0]}})
+    dry_run(spec, build_points(spec), 1, tmp_path / "out")
+    assert "memory: this machine's available memory is not known" in capsys.readouterr().out
+
+
 # ------------------------------------------------------------------------------------------- cluster memory
 
 

@@ -33,7 +33,6 @@ def dry_run(spec, points, workers: int | None, out: Path, *, retry_failed: bool 
 
     chk = pf.check_sweep(spec, points, out, retry_failed=retry_failed, reuse_any=reuse_any, every_point=True)
     threads, plans, estimates = chk.threads, chk.plans, chk.estimates
-    limit = None
     if scheduler is not None:
         from ditchsim.sweeps.cluster import open_client
 
@@ -44,7 +43,7 @@ def dry_run(spec, points, workers: int | None, out: Path, *, retry_failed: bool 
             limit = pf.MemoryLimit(None, f"not checked: {exc}")
         pf.check_fits(chk.simulated, estimates, limit, chk.src)
     else:  # the local cluster gets no more workers than points to run: the memory and the time are theirs
-        workers = pf.check_local(chk, workers)
+        workers, limit = pf.check_local(chk, workers)
     table = Table(title=f"sweep {spec.name}: {len(points)} points ({spec.sweep.design})", show_lines=False)
     for col in ("point", *(a.key for a in spec.axes), "run directory", "particles", "memory", "steps", "time",
                 "would"):
@@ -65,7 +64,7 @@ def dry_run(spec, points, workers: int | None, out: Path, *, retry_failed: bool 
            "on a cluster: this over its number of single-threaded workers")
     con.print(f"to run: {_fmt_s(todo)} of run time at {threads} thread(s) per run (estimate: particles x steps at "
               f"1.5e6 particle-updates/s per thread); {per}; largest run {peak / 2**30:.2f} GiB")
-    if limit is not None and limit.bytes is None:
+    if limit.bytes is None:
         con.print(f"memory: {limit.where}")
 
 

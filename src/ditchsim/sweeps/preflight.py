@@ -91,12 +91,13 @@ def check_sweep(spec, points, out: Path, *, retry_failed: bool = False, reuse_an
     return SweepCheck(src, threads, plans, simulated, estimates)
 
 
-def check_local(check: SweepCheck, workers: int | None) -> int:
-    """The local cluster's workers for ``check``'s points (:func:`local_workers`), once every point to simulate
-    fits the memory they share (:func:`check_fits`, :func:`local_memory_limit`)."""
+def check_local(check: SweepCheck, workers: int | None) -> tuple[int, MemoryLimit]:
+    """The local cluster's workers for ``check``'s points (:func:`local_workers`) and the memory each run gets
+    (:func:`local_memory_limit`), once every point to simulate fits it (:func:`check_fits`)."""
     n = local_workers(workers, check.threads, len(check.simulated))
-    check_fits(check.simulated, check.estimates, local_memory_limit(n), check.src)
-    return n
+    limit = local_memory_limit(n)
+    check_fits(check.simulated, check.estimates, limit, check.src)
+    return n, limit
 
 
 def local_workers(workers: int | None, threads: int, n_simulated: int) -> int:

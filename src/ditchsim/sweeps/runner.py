@@ -179,7 +179,7 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, client=None, scheduler: str |
     local = client is None and scheduler is None
     n_local = None
     if local:  # checked before the cluster starts; it gets no more workers than the points to simulate
-        n_local = pf.check_local(chk, workers)
+        n_local, _ = pf.check_local(chk, workers)
 
     def prepare() -> None:
         (out / "runs").mkdir(parents=True, exist_ok=True)
