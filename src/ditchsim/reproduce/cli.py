@@ -21,7 +21,7 @@ def register(app: typer.Typer) -> None:
         quick: Annotated[bool, typer.Option("--quick", help="Coarse resolution (dx 0.015 m, the plates "
                                                             "thickened to 0.045 m; c3d's 3D runs 0.02 m, fsi's "
                                                             "0.01 m) in open water. The default. On 2 cores the "
-                                                            "22 runs of the 2D studies take about 19 min "
+                                                            "22 runs of the 2D studies take 19-21 min "
                                                             "(docs/reproduction), the c3d study's 16 min.")] = False,
         full: Annotated[bool, typer.Option("--full", help="Converged resolution (dx 0.005 m) and the "
                                                           "resolution ladder 0.01 / 0.005 / 0.0025 m: hours.")] = False,

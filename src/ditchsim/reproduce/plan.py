@@ -74,7 +74,8 @@ BIAS_ANGLES = (15.0, 30.0)
 MODES = {
     # quick: the spacing whose runs of the 2D studies take about 15 minutes on 2 cores in open water. Their cost
     # goes as dx^-3: at dx = 0.01 m they took 92 min on a shared machine, at 0.015 m 15 min (916 s) on a quiet one,
-    # and about 19 min with the larger domains of the angles below 30 deg (shallow_below).
+    # and 19-21 min (1,154 and 1,286 s, an hour apart on 2026-12-21) with the larger domains of the angles below 30 deg
+    # (shallow_below).
     # It divides the water depths, the chord and the plates' thickness (a spacing that does not, 0.016 m, set
     # the two domains' lattices apart, so that their noise no longer cancels in the confinement check: 8.2
     # +- 8.4 % against 0.0 +- 0.0 %). It refines only the two cheapest ladder cases (the 30 deg plate and
