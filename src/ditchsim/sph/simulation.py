@@ -215,8 +215,8 @@ class Simulation:
         # 2D with the list: the candidates are kept across steps with a skin s (neighbours.SkinList) and the
         # cells are h + s/2 wide, so that every walk of 2 cells each side stays exact between rebuilds
         use_list = dim == 2 and case.numerics.neighbour_list
-        skin = neighbour_skin(case) * scheme.h
-        cell = scheme.h + 0.5 * skin
+        skin_over_h = neighbour_skin(case)
+        cell = scheme.h + 0.5 * (skin_over_h * scheme.h)  # the skin s = skin_over_h h
         # excluded particles rest here: far outside the domain, beyond every kernel support
         self._park = np.zeros(dim)
         self._park[0], self._park[1] = d[0] - 1.0e3 * max(d[2] - d[0], d[3] - d[1]), d[1]
@@ -241,7 +241,7 @@ class Simulation:
         # kept across steps (neighbours.SkinList) when there is a skin; 3D walks the cells
         h_dx = float(case.numerics.h_over_dx)
         self.pairs = neighbours.PairList(n, h_dx) if use_list else None
-        self.skin = neighbours.SkinList(n, dim, scheme.h, neighbour_skin(case), h_dx) if skin > 0.0 else None
+        self.skin = neighbours.SkinList(n, dim, scheme.h, skin_over_h, h_dx) if skin_over_h > 0.0 else None
         if self.pairs is not None:
             self._continuity_listed, self._momentum_listed = equations.listed_rates(self.skin is not None)
         self._no_candidates = (np.zeros((0, 1), dtype=np.int32), np.zeros(0, dtype=np.int32))  # without the skin
